@@ -1,0 +1,3 @@
+target_sources(cforb PRIVATE
+  error.cc
+)

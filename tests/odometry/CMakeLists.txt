@@ -1,0 +1,1 @@
+# Tests of odometry; add one cforb_add_test() per unit.
