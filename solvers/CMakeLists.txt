@@ -1,6 +1,11 @@
 # Pose solvers: Eigen, Ceres and glog only. Never link or include OpenCV here.
 add_library(cforb_solvers
+  ceres_ransac.cc
+  gauss_newton_ransac.cc
   pose_solver.cc
+  ransac.cc
+  sliding_window_ba.cc
+  stereo_geometry.cc
 )
 add_library(CFORB::solvers ALIAS cforb_solvers)
 set_target_properties(cforb_solvers PROPERTIES EXPORT_NAME solvers)

@@ -1,2 +1,5 @@
 target_sources(cforb PRIVATE
+  kitti_metric.cc
+  report.cc
+  plots.cc
 )

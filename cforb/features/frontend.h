@@ -2,7 +2,11 @@
 // The CFORB feature pipeline (paper sections II-IV): ORB keypoints spread by bucketing, FREAK descriptors,
 // stereo matching under the vertical and horizontal constraints, circular matching against the previous pair,
 // and triangulation of the previous frame's circular matches. Output is what the solvers consume.
+//
+// Everything here is deterministic without a seed: detection, bucketing and matching have no random step, ties
+// are broken by index, and the parallel left/right extraction writes into separate outputs.
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -10,6 +14,9 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "cforb/features/circular_matcher.h"
+#include "cforb/features/feature_extractor.h"
+#include "cforb/features/stereo_matcher.h"
 #include "solvers/correspondence.h"
 #include "solvers/stereo_rig.h"
 
@@ -20,11 +27,13 @@ struct FrontendStats {
   int keypoints_left = 0;
   int keypoints_right = 0;
   int stereo_matches = 0;
-  int circular_matches = 0;
-  double ms_detect = 0.0;     // detection + bucketing, both images
-  double ms_describe = 0.0;   // descriptors, both images
+  int circular_matches = 0;  // = correspondences.size(): closed loops whose previous disparity >= the minimum
+  double ms_detect = 0.0;     // detection + bucketing, both images (summed, so CPU-ish when run in parallel)
+  double ms_describe = 0.0;   // descriptors, both images (summed)
   double ms_stereo = 0.0;     // left-right matching
   double ms_circular = 0.0;   // circular matching + triangulation
+  double ms_extract_wall = 0.0;  // wall time of detection + description of both images (parallel or not)
+  double ms_total = 0.0;         // wall time of the whole Process() call
 };
 
 struct FrontendOutput {
@@ -34,6 +43,46 @@ struct FrontendOutput {
   FrontendStats stats;
 };
 
-// FrontendOptions (with Check()) and class StereoFrontend follow below.
+struct FrontendOptions {
+  ExtractorOptions extractor;  // detector, ORB/BRISK parameters, bucketing, descriptor
+  StereoMatchOptions stereo;   // vertical/horizontal constraints and acceptance tests of left-right matching
+  CircularMatchOptions circular;  // windows and acceptance tests of the previous-current matching
+  // FREAK cascade (Alahi et al. 2012, section 4.3): pairs whose first 16 bytes (128 coarse bits) differ by more
+  // than this are refused without reading the rest. Used only with the 64-byte FREAK descriptor; -1 disables.
+  int cascade_coarse_threshold = 48;
+  // Points nearer than this disparity are too far away to triangulate reliably: at KITTI's f*b = 380 px*m,
+  // 1 px is 380 m, where a 0.5 px error already moves Z by a third.
+  double min_triangulation_disparity = 1.0;
+  // Bucketing cap of the right image (same cells as the left; 0 = keep every detection). The right image only
+  // supplies stereo partners, and thinning it as hard as the left, independently, drops the partners of kept left
+  // features (measured in docs/frontend.md), so it keeps more.
+  int right_max_per_cell = 32;
+  // Left and right detection + description on two threads (the images are independent).
+  bool parallel_left_right = true;
+
+  void Check() const;  // throws std::invalid_argument naming the bad field
+};
+
+class StereoFrontend {
+ public:
+  StereoFrontend(const FrontendOptions& options, const StereoRig& rig);
+  ~StereoFrontend();
+
+  // Processes one rectified stereo pair (CV_8UC1, same size). Keeps its features and stereo matches for the next
+  // call. `predicted_cur_from_prev`, when given, centres the circular-matching windows on predicted positions.
+  FrontendOutput Process(const cv::Mat& left, const cv::Mat& right,
+                         const std::optional<Eigen::Isometry3d>& predicted_cur_from_prev = std::nullopt);
+  // Forgets the previous frame (the next Process() returns no correspondences) and restarts track ids at 0.
+  void Reset();
+
+ private:
+  struct Frame;
+  FrontendOptions options_;
+  StereoRig rig_;
+  cv::Ptr<cv::Feature2D> detector_;
+  cv::Ptr<cv::Feature2D> descriptor_;
+  std::unique_ptr<Frame> prev_;
+  int64_t next_track_id_ = 0;
+};
 
 }  // namespace cforb

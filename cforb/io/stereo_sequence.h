@@ -42,7 +42,9 @@ class StereoSequence {
 enum class KittiCamera { kGray, kColor };  // image_0/1 with P0/P1, or image_2/3 with P2/P3
 
 // KITTI odometry: ROOT/sequences/NN/{image_0,image_1 | image_2,image_3}, calib.txt, times.txt and, when present,
-// ROOT/poses/NN.txt. Checks the folder at open time (frame counts, names, first-frame sizes, calib, times).
+// ROOT/poses/NN.txt. Checks the folder at open time (frame counts, names, first-frame sizes, calib, times, pose
+// count). KITTI poses are of cam0; for kColor GroundTruth() returns them converted to the colour left camera cam2
+// (conjugated by its offset K^-1 * P2(:,3), about 6 cm), with cam2 of frame 0 as the world.
 std::unique_ptr<StereoSequence> OpenKittiSequence(const std::string& root, const std::string& sequence,
                                                   KittiCamera camera = KittiCamera::kGray);
 

@@ -4,10 +4,25 @@
 #include <string>
 
 #include "cforb/io/trajectory_io.h"
+#include "solvers/stereo_rig.h"
 
 namespace cforb {
 
 constexpr double kTsukubaBaselineM = 0.10;
+// Published intrinsics of the dataset: 640x480, f = 615 px, principal point at the image centre (320, 240), 30 fps.
+constexpr int kTsukubaWidth = 640;
+constexpr int kTsukubaHeight = 480;
+constexpr double kTsukubaFocalPx = 615.0;
+constexpr double kTsukubaFps = 30.0;
+
+inline StereoRig TsukubaRig() {
+  StereoRig rig;
+  rig.f = kTsukubaFocalPx;
+  rig.cu = 0.5 * kTsukubaWidth;
+  rig.cv = 0.5 * kTsukubaHeight;
+  rig.baseline = kTsukubaBaselineM;
+  return rig;
+}
 
 // Returns left-camera world_from_cam poses in the KITTI convention (first frame identity).
 Trajectory ReadTsukubaCameraTrack(const std::string& path);

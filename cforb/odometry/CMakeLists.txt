@@ -1,2 +1,3 @@
 target_sources(cforb PRIVATE
+  stereo_odometry.cc
 )

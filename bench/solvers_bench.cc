@@ -1,0 +1,100 @@
+// Speed of the pose solvers on synthetic KITTI-like problems (tests/solvers/synthetic_stereo.h): each
+// frame-to-frame solver at 100 / 300 / 1000 correspondences with 30 % mismatches, and the window BA with K = 5.
+// Links cforb_solvers only (no OpenCV).
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "solvers/ceres_ransac.h"
+#include "solvers/gauss_newton_ransac.h"
+#include "solvers/sliding_window_ba.h"
+#include "tests/solvers/synthetic_stereo.h"
+
+namespace cforb {
+namespace {
+
+constexpr int kProblems = 8;  // cycled, so one lucky sample set does not decide the time
+
+std::vector<testing::SyntheticProblem> Problems(int num_points) {
+  std::vector<testing::SyntheticProblem> problems;
+  for (int seed = 1; seed <= kProblems; ++seed) {
+    testing::SyntheticOptions options;
+    options.num_points = num_points;
+    options.outlier_ratio = 0.3;
+    options.seed = seed;
+    problems.push_back(testing::MakeSyntheticProblem(options));
+  }
+  return problems;
+}
+
+void RunSolver(benchmark::State& state, PoseSolver& solver) {
+  const std::vector<testing::SyntheticProblem> problems = Problems(static_cast<int>(state.range(0)));
+  int k = 0, failures = 0;
+  double inliers = 0.0;
+  for (auto _ : state) {
+    const testing::SyntheticProblem& p = problems[k++ % kProblems];
+    const PoseSolverResult result = solver.Solve(p.rig, p.correspondences);
+    failures += !result.success;
+    inliers += result.diagnostics.inliers;
+    benchmark::DoNotOptimize(result);
+  }
+  state.counters["inliers"] = benchmark::Counter(inliers, benchmark::Counter::kAvgIterations);
+  state.counters["failures"] = failures;
+}
+
+void BM_GaussNewtonRansac(benchmark::State& state) {
+  GaussNewtonRansac solver;  // defaults: 200 samples, no early exit (libviso2)
+  RunSolver(state, solver);
+}
+
+void BM_CeresRansac(benchmark::State& state) {
+  CeresRansac solver;  // defaults: closed-form hypotheses, early exit, Ceres on the pose with the points fixed
+  RunSolver(state, solver);
+}
+
+void BM_CeresRansacRefinePoints(benchmark::State& state) {
+  CeresRansacOptions options;
+  options.refine_points = true;
+  CeresRansac solver(options);
+  RunSolver(state, solver);
+}
+
+// One Refine() per frame on the K newest frames of a drive, poses perturbed as a frame-to-frame estimate would be.
+void BM_SlidingWindowBA(benchmark::State& state) {
+  const int window = static_cast<int>(state.range(0));
+  // 1100 points give ~500 observations a frame, about what a bucketed KITTI frontend tracks.
+  const testing::SyntheticSequence sequence = testing::MakeSyntheticSequence(40, 1100, 0.5, 5);
+  std::vector<std::vector<WindowFrame>> windows;
+  for (int last = window - 1; last < 40; ++last) {
+    std::vector<WindowFrame> frames;
+    for (int k = last - window + 1; k <= last; ++k) {
+      WindowFrame frame;
+      frame.world_from_cam = sequence.world_from_cam[k];
+      frame.world_from_cam.translation() += Eigen::Vector3d(0.01, -0.01, 0.02) * (k - (last - window + 1));
+      frame.observations = sequence.observations[k];
+      frames.push_back(std::move(frame));
+    }
+    windows.push_back(std::move(frames));
+  }
+  SlidingWindowOptions options;
+  options.window_size = window;
+  const SlidingWindowBA ba(options);
+  size_t k = 0;
+  double residuals = 0.0;
+  for (auto _ : state) {
+    const SlidingWindowResult result = ba.Refine(sequence.rig, windows[k++ % windows.size()]);
+    residuals += result.num_residuals;
+    benchmark::DoNotOptimize(result);
+  }
+  state.counters["residuals"] = benchmark::Counter(residuals, benchmark::Counter::kAvgIterations);
+}
+
+BENCHMARK(BM_GaussNewtonRansac)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CeresRansac)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CeresRansacRefinePoints)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SlidingWindowBA)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace cforb
+
+BENCHMARK_MAIN();

@@ -1,0 +1,21 @@
+#pragma once
+// The distance every matcher uses: plain Hamming, or the FREAK cascade when the descriptor is FREAK's 64 bytes.
+#include <cstdint>
+
+#include "cforb/features/hamming.h"
+
+namespace cforb {
+
+struct DescriptorDistance {
+  int bytes = 64;
+  int coarse_threshold = -1;  // bits of the first 16 bytes; < 0 disables the cascade
+
+  int Bits() const { return 8 * bytes; }
+  // kNoMatch when the cascade rejects the pair on its coarse bytes.
+  int operator()(const uint8_t* a, const uint8_t* b) const {
+    if (coarse_threshold >= 0) return CascadeHammingDistance(a, b, bytes, coarse_threshold);
+    return HammingDistance(a, b, bytes);
+  }
+};
+
+}  // namespace cforb

@@ -1,0 +1,66 @@
+#include "cforb/features/feature_extractor.h"
+
+#include <chrono>
+#include <stdexcept>
+#include <string>
+
+namespace cforb {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+void Require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("ExtractorOptions." + what);
+}
+
+}  // namespace
+
+void ExtractorOptions::Check() const {
+  Require(orb_features >= 1, "orb_features must be >= 1");
+  Require(orb_levels >= 1 && orb_levels <= 16, "orb_levels must be in [1, 16]");
+  Require(orb_scale_factor > 1.0 && orb_scale_factor <= 2.0, "orb_scale_factor must be in (1, 2]");
+  Require(orb_fast_threshold >= 1 && orb_fast_threshold <= 255, "orb_fast_threshold must be in [1, 255]");
+  Require(orb_edge_threshold >= 0, "orb_edge_threshold must be >= 0");
+  Require(brisk_threshold >= 1 && brisk_threshold <= 255, "brisk_threshold must be in [1, 255]");
+  Require(brisk_octaves >= 0 && brisk_octaves <= 8, "brisk_octaves must be in [0, 8]");
+  bucketing.Check();
+  freak.Check();
+}
+
+cv::Ptr<cv::Feature2D> CreateDetector(const ExtractorOptions& options) {
+  options.Check();
+  if (options.detector == DetectorType::kBrisk) {
+    return cv::BRISK::create(options.brisk_threshold, options.brisk_octaves);
+  }
+  return cv::ORB::create(options.orb_features, static_cast<float>(options.orb_scale_factor), options.orb_levels,
+                         options.orb_edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, 31, options.orb_fast_threshold);
+}
+
+cv::Ptr<cv::Feature2D> CreateDescriptor(const ExtractorOptions& options) {
+  options.Check();
+  if (options.descriptor == DescriptorType::kFreak) return Freak::create(options.freak);
+  // Same pyramid as the detector so ORB descriptors are computed at the octave the keypoint was found in.
+  return cv::ORB::create(options.orb_features, static_cast<float>(options.orb_scale_factor), options.orb_levels,
+                         options.orb_edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, 31, options.orb_fast_threshold);
+}
+
+FeatureSet ExtractFeatures(const cv::Mat& image, const ExtractorOptions& options, cv::Feature2D& detector,
+                           cv::Feature2D& descriptor, double* ms_detect, double* ms_describe) {
+  auto start = std::chrono::steady_clock::now();
+  std::vector<cv::KeyPoint> all;
+  detector.detect(image, all);
+  const std::vector<int> kept = BucketKeypoints(all, image.size(), options.bucketing);
+  FeatureSet features;
+  features.keypoints.reserve(kept.size());
+  for (int i : kept) features.keypoints.push_back(all[i]);
+  if (ms_detect != nullptr) *ms_detect = MsSince(start);
+
+  start = std::chrono::steady_clock::now();
+  descriptor.compute(image, features.keypoints, features.descriptors);
+  if (ms_describe != nullptr) *ms_describe = MsSince(start);
+  return features;
+}
+
+}  // namespace cforb

@@ -1,0 +1,50 @@
+#pragma once
+// One image's features: detection (ORB or BRISK), bucketing, description (FREAK or ORB).
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+
+#include "cforb/features/bucketing.h"
+#include "cforb/features/freak.h"
+
+namespace cforb {
+
+enum class DetectorType { kOrb, kBrisk };
+enum class DescriptorType { kFreak, kOrb };
+
+struct ExtractorOptions {
+  DetectorType detector = DetectorType::kOrb;
+  // ORB detector (Rublee et al. 2011): FAST corners ranked by Harris score over an image pyramid. More are
+  // detected than kept so that bucketing has candidates in weakly textured cells.
+  int orb_features = 3000;
+  int orb_levels = 1;
+  double orb_scale_factor = 1.2;
+  int orb_fast_threshold = 20;
+  int orb_edge_threshold = 31;  // px border without keypoints; ORB's own descriptor needs 31 (patch size)
+  // BRISK detector (Leutenegger et al. 2011), for the paper's ORB-vs-BRISK comparison.
+  int brisk_threshold = 30;
+  int brisk_octaves = 3;
+  BucketingOptions bucketing;
+  DescriptorType descriptor = DescriptorType::kFreak;
+  FreakOptions freak;  // used with DescriptorType::kFreak
+
+  void Check() const;
+};
+
+struct FeatureSet {
+  std::vector<cv::KeyPoint> keypoints;
+  cv::Mat descriptors;  // one CV_8U row per keypoint
+};
+
+// Builds the OpenCV objects once; they are reused for every image (thread-safe for detect/compute calls on
+// different images, as OpenCV's ORB/BRISK keep no per-call state in the object).
+cv::Ptr<cv::Feature2D> CreateDetector(const ExtractorOptions& options);
+cv::Ptr<cv::Feature2D> CreateDescriptor(const ExtractorOptions& options);
+
+// Detects, buckets and describes. Keypoints the descriptor cannot describe (too near the border) are dropped, so
+// keypoints and descriptor rows always correspond. Optional times in ms.
+FeatureSet ExtractFeatures(const cv::Mat& image, const ExtractorOptions& options, cv::Feature2D& detector,
+                           cv::Feature2D& descriptor, double* ms_detect = nullptr, double* ms_describe = nullptr);
+
+}  // namespace cforb

@@ -1,0 +1,251 @@
+#include "cforb/features/freak.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+#include <opencv2/imgproc.hpp>
+
+namespace cforb {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Published FREAK geometry (Alahi et al. 2012 and the authors' reference code): radii normalised so that the
+// outer ring plus its sigma is 1. Rings are spaced 1,2,3,4,5,6 units of (bigR - smallR) / 21 from the inside
+// out, each field's sigma is half its ring radius, and odd rings are turned by half a step (pi / 6) so
+// neighbouring rings interleave.
+std::array<FreakField, FreakPattern::kNumFields> BuildUnitPattern() {
+  constexpr double kBigR = 2.0 / 3.0;
+  constexpr double kSmallR = 2.0 / 24.0;
+  constexpr double kUnit = (kBigR - kSmallR) / 21.0;
+  constexpr int kRings = 8;
+  constexpr int kPointsPerRing[kRings] = {6, 6, 6, 6, 6, 6, 6, 1};
+  const double radius[kRings] = {kBigR,              kBigR - 6 * kUnit,  kBigR - 11 * kUnit, kBigR - 15 * kUnit,
+                                 kBigR - 18 * kUnit, kBigR - 20 * kUnit, kSmallR,            0.0};
+  std::array<FreakField, FreakPattern::kNumFields> fields;
+  int index = 0;
+  for (int ring = 0; ring < kRings; ++ring) {
+    const int n = kPointsPerRing[ring];
+    // The centre field shares the innermost ring's sigma.
+    const double sigma = (ring == kRings - 1 ? radius[kRings - 2] : radius[ring]) / 2.0;
+    const double offset = (ring % 2) * kPi / n;
+    for (int k = 0; k < n; ++k) {
+      const double alpha = 2.0 * kPi * k / n + offset;
+      fields[index++] = {static_cast<float>(radius[ring] * std::cos(alpha)),
+                         static_cast<float>(radius[ring] * std::sin(alpha)), static_cast<float>(sigma)};
+    }
+  }
+  return fields;
+}
+
+// The 45 symmetric orientation pairs: on each of the five outer rings, the 3 diametric pairs (k, k+3) and the
+// 6 pairs two steps apart (k, k+2).
+struct OrientationPair {
+  int a;
+  int b;
+  float dx;  // unit vector from b to a (the gradient direction the intensity difference is weighted with)
+  float dy;
+};
+
+std::array<OrientationPair, FreakPattern::kNumOrientationPairs> BuildOrientationPairs() {
+  const auto& unit = FreakPattern::UnitPattern();
+  std::array<OrientationPair, FreakPattern::kNumOrientationPairs> pairs;
+  int index = 0;
+  for (int ring = 0; ring < 5; ++ring) {
+    const int base = 6 * ring;
+    auto add = [&](int a, int b) {
+      const float dx = unit[a].x - unit[b].x;
+      const float dy = unit[a].y - unit[b].y;
+      const float norm = std::sqrt(dx * dx + dy * dy);
+      pairs[index++] = {a, b, dx / norm, dy / norm};
+    };
+    for (int k = 0; k < 3; ++k) add(base + k, base + k + 3);
+    for (int k = 0; k < 6; ++k) add(base + k, base + (k + 2) % 6);
+  }
+  return pairs;
+}
+
+const std::array<OrientationPair, FreakPattern::kNumOrientationPairs>& OrientationPairs() {
+  static const auto pairs = BuildOrientationPairs();
+  return pairs;
+}
+
+// Integral image sampled bilinearly at real coordinates (u, v) in integral-image units (u = x + 0.5). For a
+// piecewise-constant image the integral is exactly bilinear inside each pixel, so four such samples give the
+// exact sum over a box with fractional edges: sub-pixel shifts of a field change its mean smoothly.
+inline double IntegralAt(const int32_t* integral, int stride, float u, float v) {
+  const int iu = static_cast<int>(u);
+  const int iv = static_cast<int>(v);
+  const double fu = u - iu;
+  const double fv = v - iv;
+  const int32_t* p = integral + static_cast<ptrdiff_t>(iv) * stride + iu;
+  const double top = p[0] + fu * (p[1] - p[0]);
+  const double bottom = p[stride] + fu * (p[stride + 1] - p[stride]);
+  return top + fv * (bottom - top);
+}
+
+// Mean intensity of the box of half-size `half` centred on (x, y) in pixel coordinates.
+inline float BoxMean(const int32_t* integral, int stride, float x, float y, float half) {
+  const float u0 = x + 0.5f - half;
+  const float u1 = x + 0.5f + half;
+  const float v0 = y + 0.5f - half;
+  const float v1 = y + 0.5f + half;
+  const double sum = IntegralAt(integral, stride, u1, v1) - IntegralAt(integral, stride, u0, v1) -
+                     IntegralAt(integral, stride, u1, v0) + IntegralAt(integral, stride, u0, v0);
+  return static_cast<float>(sum / (4.0 * half * half));
+}
+
+// Half a pixel is the smallest box: below it the box mean is bilinear interpolation of the image anyway.
+constexpr float kMinHalfSize = 0.5f;
+
+void FieldMeansAt(const int32_t* integral, int stride, float x, float y, float scale_px, float cos_a, float sin_a,
+                  float* means) {
+  const auto& unit = FreakPattern::UnitPattern();
+  for (int i = 0; i < FreakPattern::kNumFields; ++i) {
+    const float px = unit[i].x * scale_px;
+    const float py = unit[i].y * scale_px;
+    const float half = std::max(unit[i].sigma * scale_px, kMinHalfSize);
+    means[i] = BoxMean(integral, stride, x + cos_a * px - sin_a * py, y + sin_a * px + cos_a * py, half);
+  }
+}
+
+}  // namespace
+
+void FreakOptions::Check() const {
+  if (!(pattern_scale > 0.0f) || !std::isfinite(pattern_scale)) {
+    throw std::invalid_argument("FreakOptions: pattern_scale must be positive and finite, got " +
+                                std::to_string(pattern_scale));
+  }
+  if (n_octaves < 1 || n_octaves > 8) {
+    throw std::invalid_argument("FreakOptions: n_octaves must be in [1, 8], got " + std::to_string(n_octaves));
+  }
+}
+
+const std::array<FreakField, FreakPattern::kNumFields>& FreakPattern::UnitPattern() {
+  static const auto pattern = BuildUnitPattern();
+  return pattern;
+}
+
+FreakPattern::FreakPattern(const FreakOptions& options) : options_(options) {
+  options_.Check();
+  num_scales_ = kScalesPerOctave * options_.n_octaves;
+  scales_.resize(num_scales_);
+  for (int k = 0; k < num_scales_; ++k) scales_[k] = 0.5f * std::pow(2.0f, static_cast<float>(k) / kScalesPerOctave);
+}
+
+cv::Mat FreakPattern::Integral(const cv::Mat& gray) {
+  cv::Mat integral;
+  cv::integral(gray, integral, CV_32S);
+  return integral;
+}
+
+int FreakPattern::ScaleIndex(const cv::KeyPoint& keypoint) const {
+  // Index 0 is half the reference size; without scale normalisation every keypoint takes the reference size.
+  // A keypoint without a usable size (0, negative, NaN) is treated as the reference size too.
+  const bool sized = options_.scale_normalized && keypoint.size > 0.0f;
+  const float relative = sized ? keypoint.size / Freak::kReferenceKeypointSize : 1.0f;
+  const int index = static_cast<int>(std::lround(std::log2(relative / 0.5f) * kScalesPerOctave));
+  return std::clamp(index, 0, num_scales_ - 1);
+}
+
+float FreakPattern::RadiusFor(const cv::KeyPoint& keypoint) const {
+  return options_.pattern_scale * scales_[ScaleIndex(keypoint)];
+}
+
+bool FreakPattern::FieldMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, float* means) const {
+  const float x = keypoint->pt.x;
+  const float y = keypoint->pt.y;
+  const int cols = integral.cols - 1;
+  const int rows = integral.rows - 1;
+  const float radius = RadiusFor(*keypoint);
+  // Every box stays inside [0, cols-1] x [0, rows-1] widened by half a pixel, so bilinear integral samples never
+  // read past the last integral column/row.
+  if (!(x - radius >= 0.0f && y - radius >= 0.0f && x + radius <= cols - 1 && y + radius <= rows - 1)) return false;
+
+  const auto* data = integral.ptr<int32_t>();
+  const int stride = static_cast<int>(integral.step1());
+  FieldMeansAt(data, stride, x, y, radius, 1.0f, 0.0f, means);
+  if (!options_.orientation_normalized) return true;
+  // Orientation (paper eq. 3): O = 1/M sum over the long pairs of (I(Pa) - I(Pb)) (Pa - Pb) / |Pa - Pb|, on the
+  // upright pattern; 1/M does not change the angle.
+  float ox = 0.0f;
+  float oy = 0.0f;
+  for (const OrientationPair& pair : OrientationPairs()) {
+    const float diff = means[pair.a] - means[pair.b];
+    ox += diff * pair.dx;
+    oy += diff * pair.dy;
+  }
+  const float angle = std::atan2(oy, ox);
+  FieldMeansAt(data, stride, x, y, radius, std::cos(angle), std::sin(angle), means);
+  float degrees = angle * static_cast<float>(180.0 / kPi);
+  if (degrees < 0.0f) degrees += 360.0f;
+  keypoint->angle = degrees;
+  return true;
+}
+
+const std::array<FreakPair, 512>& FreakPairs() {
+  static const std::array<FreakPair, 512> pairs = {{
+#include "cforb/features/freak_pairs.inc"
+  }};
+  return pairs;
+}
+
+cv::Ptr<Freak> Freak::create(const FreakOptions& options) { return cv::makePtr<Freak>(options); }
+
+Freak::Freak(const FreakOptions& options) : options_(options), pattern_(options) {}
+
+void Freak::detectAndCompute(cv::InputArray image, cv::InputArray /*mask*/, std::vector<cv::KeyPoint>& keypoints,
+                             cv::OutputArray descriptors, bool useProvidedKeypoints) {
+  if (!useProvidedKeypoints) {
+    throw std::invalid_argument("Freak is a descriptor only: detect keypoints first (e.g. cv::ORB), then compute()");
+  }
+  cv::Mat gray = image.getMat();
+  if (gray.empty()) throw std::invalid_argument("Freak::compute: empty image");
+  if (gray.depth() != CV_8U || (gray.channels() != 1 && gray.channels() != 3 && gray.channels() != 4)) {
+    throw std::invalid_argument("Freak::compute: image must be 8-bit grey, BGR or BGRA");
+  }
+  if (gray.channels() == 3) cv::cvtColor(gray, gray, cv::COLOR_BGR2GRAY);
+  if (gray.channels() == 4) cv::cvtColor(gray, gray, cv::COLOR_BGRA2GRAY);
+
+  const cv::Mat integral = FreakPattern::Integral(gray);
+  const auto& pairs = FreakPairs();
+  cv::Mat out(static_cast<int>(keypoints.size()), kDescriptorBytes, CV_8U);
+  // Visiting keypoints top to bottom keeps the integral rows they read in cache (ORB returns them by level and
+  // response, i.e. scattered); rows are written back in the caller's order.
+  std::vector<int> by_row(keypoints.size());
+  std::iota(by_row.begin(), by_row.end(), 0);
+  std::stable_sort(by_row.begin(), by_row.end(), [&](int i, int j) { return keypoints[i].pt.y < keypoints[j].pt.y; });
+  std::vector<uint8_t> fits(keypoints.size(), 0);
+  float means[FreakPattern::kNumFields];
+  for (int i : by_row) {
+    fits[i] = pattern_.FieldMeans(integral, &keypoints[i], means);
+    if (!fits[i]) continue;
+    // A byte at a time and without branches: the outcomes are close to coin flips, so branches mispredict.
+    uint8_t* row = out.ptr<uint8_t>(i);
+    for (int byte = 0; byte < kDescriptorBytes; ++byte) {
+      const FreakPair* p = &pairs[8 * byte];
+      unsigned bits = 0;
+      for (int k = 0; k < 8; ++k) bits |= static_cast<unsigned>(means[p[k].a] > means[p[k].b]) << k;
+      row[byte] = static_cast<uint8_t>(bits);
+    }
+  }
+  // Compact keypoints and rows together, in place (row `kept` <= i never overwrites an unread row).
+  int kept = 0;
+  for (size_t i = 0; i < keypoints.size(); ++i) {
+    if (!fits[i]) continue;
+    if (kept != static_cast<int>(i)) {
+      keypoints[kept] = keypoints[i];
+      std::memcpy(out.ptr<uint8_t>(kept), out.ptr<uint8_t>(static_cast<int>(i)), kDescriptorBytes);
+    }
+    ++kept;
+  }
+  keypoints.resize(kept);
+  out.rowRange(0, kept).copyTo(descriptors);
+}
+
+}  // namespace cforb

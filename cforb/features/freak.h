@@ -1,0 +1,104 @@
+#pragma once
+// FREAK, the Fast Retina Keypoint descriptor (Alahi, Ortiz, Vandergheynst, CVPR 2012), written for CFORB because
+// Debian's OpenCV ships without xfeatures2d. 43 overlapping receptive fields on concentric rings are smoothed
+// with box means from an integral image, the pattern is rotated to the orientation given by 45 symmetric long
+// pairs, and 512 trained field comparisons form a 64-byte descriptor ordered coarse to fine, so the first
+// 16 bytes suit the paper's matching cascade (CascadeHammingDistance in cforb/features/hamming.h).
+#include <array>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+
+namespace cforb {
+
+struct FreakOptions {
+  // Rotate the pattern to the orientation of the 45 long pairs; when false it stays upright (angle 0).
+  bool orientation_normalized = true;
+  // Scale the pattern with KeyPoint::size; when false every keypoint uses the reference size below.
+  bool scale_normalized = true;
+  // Outer radius in pixels (outermost ring + its sigma) of the pattern for a keypoint of size
+  // Freak::kReferenceKeypointSize (31, the cv::ORB patch), so default ORB keypoints always fit (ORB's own border
+  // is 31 px at each level).
+  float pattern_scale = 22.0f;
+  // Octaves covered by the precomputed pattern scales, starting at half the reference size.
+  int n_octaves = 4;
+
+  void Check() const;
+};
+
+// One receptive field of the pattern, in pixels relative to the keypoint (x right, y down).
+struct FreakField {
+  float x = 0.0f;
+  float y = 0.0f;
+  float sigma = 0.0f;
+};
+
+// The retina pattern and its smoothing, shared by Freak and the pair-training tool (tools/cforb_train_freak.cc).
+class FreakPattern {
+ public:
+  static constexpr int kNumFields = 43;
+  static constexpr int kNumOrientationPairs = 45;
+  static constexpr int kScalesPerOctave = 16;
+
+  explicit FreakPattern(const FreakOptions& options);
+
+  // The unit pattern: the outermost field reaches radius 1 (ring radius + sigma), fields ordered outer ring first,
+  // 6 per ring, the centre last.
+  static const std::array<FreakField, kNumFields>& UnitPattern();
+
+  // Integral image (CV_32S, (rows+1) x (cols+1)) of an 8-bit grey image, as FieldMeans expects.
+  static cv::Mat Integral(const cv::Mat& gray);
+
+  // Mean intensity of the 43 fields at `keypoint`, rotated to its FREAK orientation (written to keypoint->angle in
+  // degrees when orientation is normalised). Returns false, leaving everything untouched, when the pattern does
+  // not fit inside the image.
+  bool FieldMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, float* means) const;
+
+  // Pattern radius in pixels (the fit margin) for this keypoint.
+  float RadiusFor(const cv::KeyPoint& keypoint) const;
+
+ private:
+  int ScaleIndex(const cv::KeyPoint& keypoint) const;
+
+  FreakOptions options_;
+  int num_scales_ = 0;
+  std::vector<float> scales_;  // pattern scale factor per index, relative to the reference keypoint size
+};
+
+class Freak : public cv::Feature2D {
+ public:
+  static constexpr int kDescriptorBytes = 64;
+  static constexpr float kReferenceKeypointSize = 31.0f;
+
+  static cv::Ptr<Freak> create(const FreakOptions& options = {});
+
+  explicit Freak(const FreakOptions& options);
+
+  int descriptorSize() const override { return kDescriptorBytes; }
+  int descriptorType() const override { return CV_8U; }
+  int defaultNorm() const override { return cv::NORM_HAMMING; }
+  cv::String getDefaultName() const override { return "CFORB.Freak"; }
+  bool empty() const override { return false; }
+
+  // Descriptor only: useProvidedKeypoints must be true (as through cv::Feature2D::compute). Keypoints whose
+  // pattern leaves the image are removed; descriptor rows follow the kept keypoints. The mask is ignored, as in
+  // OpenCV's descriptor-only extractors.
+  void detectAndCompute(cv::InputArray image, cv::InputArray mask, std::vector<cv::KeyPoint>& keypoints,
+                        cv::OutputArray descriptors, bool useProvidedKeypoints = false) override;
+
+  const FreakOptions& options() const { return options_; }
+
+ private:
+  FreakOptions options_;
+  FreakPattern pattern_;
+};
+
+// The 512 trained comparisons (field indices into FreakPattern::UnitPattern()), coarse first.
+struct FreakPair {
+  int a;
+  int b;
+};
+const std::array<FreakPair, 512>& FreakPairs();
+
+}  // namespace cforb

@@ -1,0 +1,139 @@
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "cforb/features/frontend.h"
+
+namespace cforb {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+void CheckImage(const cv::Mat& image, const char* name) {
+  if (image.empty() || image.type() != CV_8UC1) {
+    throw std::invalid_argument(std::string("StereoFrontend::Process: ") + name + " image must be non-empty CV_8UC1");
+  }
+}
+
+}  // namespace
+
+struct StereoFrontend::Frame {
+  StereoFeatures features;
+  std::vector<int64_t> track_ids;  // one per features.matches entry
+  cv::Size image_size;
+};
+
+void FrontendOptions::Check() const {
+  extractor.Check();
+  stereo.Check();
+  circular.Check();
+  if (!(std::isfinite(min_triangulation_disparity) && min_triangulation_disparity > 0.0)) {
+    throw std::invalid_argument("FrontendOptions.min_triangulation_disparity must be finite and > 0");
+  }
+  if (right_max_per_cell < 0) throw std::invalid_argument("FrontendOptions.right_max_per_cell must be >= 0 (0 = off)");
+  if (cascade_coarse_threshold < -1 || cascade_coarse_threshold > 128) {
+    throw std::invalid_argument("FrontendOptions.cascade_coarse_threshold must be in [0, 128] or -1 (off)");
+  }
+}
+
+StereoFrontend::StereoFrontend(const FrontendOptions& options, const StereoRig& rig) : options_(options), rig_(rig) {
+  options_.Check();
+  if (!rig_.IsValid()) throw std::invalid_argument("StereoFrontend: the stereo rig needs f > 0 and baseline > 0");
+  detector_ = CreateDetector(options_.extractor);
+  descriptor_ = CreateDescriptor(options_.extractor);
+}
+
+StereoFrontend::~StereoFrontend() = default;
+
+void StereoFrontend::Reset() {
+  prev_.reset();
+  next_track_id_ = 0;
+}
+
+FrontendOutput StereoFrontend::Process(const cv::Mat& left, const cv::Mat& right,
+                                       const std::optional<Eigen::Isometry3d>& predicted_cur_from_prev) {
+  CheckImage(left, "left");
+  CheckImage(right, "right");
+  if (left.size() != right.size()) throw std::invalid_argument("StereoFrontend::Process: left and right sizes differ");
+  if (prev_ && prev_->image_size != left.size()) {
+    throw std::invalid_argument("StereoFrontend::Process: image size changed since the previous frame");
+  }
+  const auto start = std::chrono::steady_clock::now();
+  FrontendOutput out;
+  FrontendStats& stats = out.stats;
+  auto cur = std::make_unique<Frame>();
+  cur->image_size = left.size();
+
+  double ms_detect_right = 0.0, ms_describe_right = 0.0;
+  ExtractorOptions right_options = options_.extractor;
+  right_options.bucketing.max_per_cell = options_.right_max_per_cell;
+  auto extract_right = [&] {
+    cur->features.right =
+        ExtractFeatures(right, right_options, *detector_, *descriptor_, &ms_detect_right, &ms_describe_right);
+  };
+  std::thread right_thread;
+  if (options_.parallel_left_right) right_thread = std::thread(extract_right);
+  cur->features.left =
+      ExtractFeatures(left, options_.extractor, *detector_, *descriptor_, &stats.ms_detect, &stats.ms_describe);
+  if (options_.parallel_left_right) {
+    right_thread.join();
+  } else {
+    extract_right();
+  }
+  stats.ms_detect += ms_detect_right;
+  stats.ms_describe += ms_describe_right;
+  stats.ms_extract_wall = MsSince(start);
+  stats.keypoints_left = static_cast<int>(cur->features.left.keypoints.size());
+  stats.keypoints_right = static_cast<int>(cur->features.right.keypoints.size());
+
+  DescriptorDistance distance;
+  distance.bytes = cur->features.left.descriptors.cols;
+  if (options_.extractor.descriptor == DescriptorType::kFreak && distance.bytes == 64) {
+    distance.coarse_threshold = options_.cascade_coarse_threshold;
+  }
+  auto stage = std::chrono::steady_clock::now();
+  cur->features.matches = MatchStereo(cur->features.left, cur->features.right, distance, options_.stereo);
+  RefineDisparities(left, right, cur->features.left, options_.stereo, &cur->features.matches);
+  stats.ms_stereo = MsSince(stage);
+  stats.stereo_matches = static_cast<int>(cur->features.matches.size());
+
+  stage = std::chrono::steady_clock::now();
+  cur->track_ids.assign(cur->features.matches.size(), -1);
+  if (prev_) {
+    const StereoFeatures& p = prev_->features;
+    const StereoFeatures& c = cur->features;
+    for (const CircularMatch& loop : MatchCircular(p, c, rig_, left.size(), distance, options_.circular,
+                                                   predicted_cur_from_prev)) {
+      const StereoMatch& pm = p.matches[loop.prev];
+      const StereoMatch& cm = c.matches[loop.cur];
+      cur->track_ids[loop.cur] = prev_->track_ids[loop.prev];  // the track goes on even when too far to triangulate
+      const cv::Point2f& lp = p.left.keypoints[pm.left].pt;
+      const cv::Point2f rp = pm.RightPoint(p.left);
+      if (lp.x - rp.x < options_.min_triangulation_disparity) continue;
+      StereoCorrespondence corr;
+      corr.point_in_prev = TriangulateStereo(rig_, lp, rp);
+      corr.left_in_prev = Eigen::Vector2d(lp.x, lp.y);
+      corr.right_in_prev = Eigen::Vector2d(rp.x, rp.y);
+      const cv::Point2f& lc = c.left.keypoints[cm.left].pt;
+      const cv::Point2f rc = cm.RightPoint(c.left);
+      corr.left_in_cur = Eigen::Vector2d(lc.x, lc.y);
+      corr.right_in_cur = Eigen::Vector2d(rc.x, rc.y);
+      corr.track_id = cur->track_ids[loop.cur];
+      out.correspondences.push_back(corr);
+    }
+  }
+  for (int64_t& id : cur->track_ids) {
+    if (id < 0) id = next_track_id_++;
+  }
+  stats.ms_circular = MsSince(stage);
+  stats.circular_matches = static_cast<int>(out.correspondences.size());
+  prev_ = std::move(cur);
+  stats.ms_total = MsSince(start);
+  return out;
+}
+
+}  // namespace cforb

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# The README's test command (and exactly what .ci/run calls): installs the Debian packages, builds, runs the whole
+# suite. Steps, all on by default (STEPS=unit,consumer to pick):
+#   unit      build (Release) and run every GoogleTest test through ctest
+#   consumer  cmake --install, then configure, build and run examples/consumer against the installed package
+#   asan      rebuild with -fsanitize=address,undefined, run the unit tests and one short real-data run
+#   fuzz      build the libFuzzer targets with clang and run each for FUZZ_SECONDS (default 30)
+# Real-data tests read CFORB_DATA_DIR (default: ../shared/data beside the checkout). They skip when it is absent,
+# unless CFORB_REQUIRE_DATA=1 (set by .ci/run), where they fail.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+STEPS=${STEPS:-unit,consumer,asan,fuzz}
+JOBS=${JOBS:-2}
+if [ -z "${CFORB_DATA_DIR:-}" ] && [ -d "$ROOT/../shared/data/kitti" ]; then
+  CFORB_DATA_DIR=$(cd "$ROOT/../shared/data" && pwd)
+fi
+export CFORB_DATA_DIR=${CFORB_DATA_DIR:-}
+if [ "${CFORB_REQUIRE_DATA:-0}" = 1 ] && [ ! -d "$CFORB_DATA_DIR/kitti" ]; then
+  echo "error: CFORB_REQUIRE_DATA=1 but the shared data is missing (CFORB_DATA_DIR='$CFORB_DATA_DIR')" >&2
+  exit 1
+fi
+has_step() { [[ ",$STEPS," == *",$1,"* ]]; }
+section() { echo; echo "=== $1 ($(date +%T))"; }
+
+bash scripts/install_deps.sh
+
+if has_step unit || has_step consumer; then
+  section "build"
+  BUILD_DIR=build bash scripts/build.sh
+fi
+
+if has_step unit; then
+  section "unit tests"
+  ctest --test-dir build -j "$JOBS" --output-on-failure --timeout 300
+fi
+
+if has_step consumer; then
+  section "installed package consumer"
+  rm -rf build/install build/consumer
+  cmake --install build --prefix "$ROOT/build/install" >/dev/null
+  cmake -S examples/consumer -B build/consumer -G Ninja -DCMAKE_PREFIX_PATH="$ROOT/build/install" >/dev/null
+  cmake --build build/consumer -j "$JOBS"
+  ./build/consumer/cforb_consumer
+fi
+
+if has_step asan; then
+  section "sanitizers (address, undefined)"
+  BUILD_DIR=build-asan bash scripts/build.sh -DCFORB_SANITIZE=ON -DCFORB_BUILD_BENCHMARKS=OFF \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  ctest --test-dir build-asan -j "$JOBS" --output-on-failure --timeout 900 -LE slow
+  bash scripts/smoke_run.sh build-asan
+fi
+
+if has_step fuzz; then
+  section "fuzzing"
+  bash scripts/fuzz.sh "${FUZZ_SECONDS:-30}"
+fi
+section "all steps passed: $STEPS"

@@ -1,0 +1,201 @@
+#include "solvers/ceres_ransac.h"
+
+#include <ceres/ceres.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "solvers/gauss_newton_ransac.h"
+#include "solvers/ransac.h"
+#include "solvers/stereo_geometry.h"
+#include "solvers/stereo_reprojection_cost.h"
+
+namespace cforb {
+namespace {
+
+void Require(bool condition, const std::string& what) {
+  if (!condition) throw std::invalid_argument("CeresRansacOptions: " + what);
+}
+
+double ElapsedMs(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+bool ClosedFormHypothesis(const StereoRig& rig, const Correspondences& correspondences, const MinimalSample& sample,
+                          Eigen::Isometry3d* cur_from_prev) {
+  std::vector<Eigen::Vector3d> in_prev, in_cur;
+  for (int i : sample) {
+    Eigen::Vector3d point_in_cur;
+    const StereoCorrespondence& c = correspondences[i];
+    if (!TriangulateStereo(rig, c.left_in_cur, c.right_in_cur, &point_in_cur)) return false;
+    in_prev.push_back(c.point_in_prev);
+    in_cur.push_back(point_in_cur);
+  }
+  return AlignPoints(in_prev, in_cur, cur_from_prev);
+}
+
+struct CeresRefinement {
+  bool usable = false;
+  int iterations = 0;
+  double final_cost = 0.0;
+};
+
+// Whether the previous-frame observations are the ones the point was triangulated from (a frontend may leave
+// them unset): only then may they enter the cost.
+bool HasPreviousObservations(const StereoRig& rig, const StereoCorrespondence& c) {
+  StereoCorrespondence in_prev = c;
+  in_prev.left_in_cur = c.left_in_prev;
+  in_prev.right_in_cur = c.right_in_prev;
+  // Triangulation reprojects exactly except for the averaged row: 1 px^2 allows 0.7 px of vertical disparity.
+  return SquaredReprojectionError(rig, Eigen::Isometry3d::Identity(), in_prev) < 1.0;
+}
+
+CeresRefinement RefineWithCeres(const StereoRig& rig, const Correspondences& correspondences,
+                                const std::vector<int>& inliers, const CeresRansacOptions& options,
+                                Eigen::Isometry3d* cur_from_prev) {
+  std::array<double, 7> pose = PoseToParameters(*cur_from_prev);
+  std::array<double, 7> identity = {0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0};  // the previous camera, fixed
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(inliers.size());
+  ceres::HuberLoss huber(options.huber_delta_px);
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  PoseManifold pose_manifold;
+  ceres::Problem problem(problem_options);
+  bool any_point_free = false;
+  for (int i : inliers) {
+    const StereoCorrespondence& c = correspondences[i];
+    points.push_back(c.point_in_prev);
+    double* point = points.back().data();
+    problem.AddResidualBlock(StereoReprojectionCost::Create(rig, c.left_in_cur, c.right_in_cur), &huber, pose.data(),
+                             point);
+    if (options.refine_points && HasPreviousObservations(rig, c)) {
+      // Two-view stereo bundle adjustment: the point's depth noise is the largest error on the translation,
+      // so let its previous observations hold it instead of trusting the triangulation.
+      problem.AddResidualBlock(StereoReprojectionCost::Create(rig, c.left_in_prev, c.right_in_prev), &huber,
+                               identity.data(), point);
+      any_point_free = true;
+    } else {
+      problem.SetParameterBlockConstant(point);
+    }
+  }
+  problem.SetManifold(pose.data(), &pose_manifold);
+  if (problem.HasParameterBlock(identity.data())) problem.SetParameterBlockConstant(identity.data());
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = any_point_free ? ceres::DENSE_SCHUR : ceres::DENSE_QR;
+  solver_options.num_threads = 1;
+  solver_options.max_num_iterations = options.solver_iterations;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+
+  CeresRefinement refinement;
+  refinement.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
+  refinement.final_cost = summary.final_cost;
+  const Eigen::Isometry3d refined = ParametersToPose(pose.data());
+  refinement.usable = summary.IsSolutionUsable() && IsFinite(refined) && std::isfinite(summary.final_cost);
+  if (refinement.usable) *cur_from_prev = refined;
+  return refinement;
+}
+
+}  // namespace
+
+void CeresRansacOptions::Check() const {
+  Require(ransac_iterations >= 1, "ransac_iterations must be >= 1");
+  Require(confidence > 0.0 && confidence <= 1.0, "confidence must be in (0, 1]");
+  Require(inlier_threshold_px2 > 0.0, "inlier_threshold_px2 must be > 0");
+  Require(min_inliers >= 3, "min_inliers must be >= 3");
+  Require(minimal_gn_iterations >= 0, "minimal_gn_iterations must be >= 0");
+  Require(huber_delta_px > 0.0, "huber_delta_px must be > 0");
+  Require(solver_iterations >= 1, "solver_iterations must be >= 1");
+  Require(min_depth_m >= 0.0 && max_depth_m > min_depth_m, "need 0 <= min_depth_m < max_depth_m");
+}
+
+CeresRansac::CeresRansac(const CeresRansacOptions& options) : options_(options) { options_.Check(); }
+
+PoseSolverResult CeresRansac::Solve(const StereoRig& rig, const Correspondences& correspondences,
+                                    const std::optional<Eigen::Isometry3d>& prior_cur_from_prev) {
+  const auto start = std::chrono::steady_clock::now();
+  CheckRig(rig);
+  RansacSettings settings;
+  settings.max_iterations = options_.ransac_iterations;
+  settings.confidence = options_.confidence;
+  settings.inlier_threshold_px2 = options_.inlier_threshold_px2;
+  settings.min_inliers = options_.min_inliers;
+  settings.min_depth_m = options_.min_depth_m;
+  settings.max_depth_m = options_.max_depth_m;
+  settings.seed = options_.seed;
+
+  const Eigen::Isometry3d start_pose = prior_cur_from_prev.value_or(Eigen::Isometry3d::Identity());
+  const MinimalSolver minimal = [&](const MinimalSample& sample, Eigen::Isometry3d* cur_from_prev) {
+    const std::vector<int> indices = {sample[0], sample[1], sample[2]};
+    if (options_.hypothesis == CeresRansacOptions::Hypothesis::kGaussNewton) {
+      *cur_from_prev = start_pose;
+      return GaussNewtonRefine(rig, correspondences, indices, 20, 1e-6, cur_from_prev).converged;
+    }
+    if (!ClosedFormHypothesis(rig, correspondences, sample, cur_from_prev)) return false;
+    // The closed form weighs the noisy depths of the current frame like the rest; a few GN steps move it to the
+    // reprojection optimum of the 3 points. Not converging within them is fine: it is only a hypothesis.
+    if (options_.minimal_gn_iterations > 0) {
+      Eigen::Isometry3d polished = *cur_from_prev;
+      GaussNewtonRefine(rig, correspondences, indices, options_.minimal_gn_iterations, 1e-6, &polished);
+      if (IsFinite(polished)) *cur_from_prev = polished;
+    }
+    return true;
+  };
+  RansacOutcome ransac = RunRansac(rig, correspondences, settings, prior_cur_from_prev, minimal);
+  if (ransac.failure != SolverFailure::kNone) {
+    PoseSolverResult failed = MakeFailure(ransac.failure, ransac.reason, correspondences.size());
+    failed.diagnostics.hypotheses = ransac.hypotheses;
+    failed.diagnostics.ms = ElapsedMs(start);
+    return failed;
+  }
+
+  Eigen::Isometry3d cur_from_prev = ransac.cur_from_prev;
+  std::vector<int> inliers = ransac.inliers;
+  if (options_.local_optimization) {
+    Eigen::Isometry3d optimized = cur_from_prev;
+    GaussNewtonRefine(rig, correspondences, inliers, 10, 1e-8, &optimized);
+    if (IsFinite(optimized)) {
+      std::vector<int> reselected =
+          FindInliers(rig, correspondences, ransac.usable, optimized, options_.inlier_threshold_px2);
+      if (reselected.size() >= inliers.size()) {
+        cur_from_prev = optimized;
+        inliers = std::move(reselected);
+      }
+    }
+  }
+
+  const CeresRefinement refinement = RefineWithCeres(rig, correspondences, inliers, options_, &cur_from_prev);
+  if (!refinement.usable) {
+    PoseSolverResult failed =
+        MakeFailure(SolverFailure::kNoConvergence,
+                    "Ceres refinement on " + std::to_string(inliers.size()) + " inliers gave no usable solution",
+                    correspondences.size());
+    failed.diagnostics.hypotheses = ransac.hypotheses;
+    failed.diagnostics.iterations = refinement.iterations;
+    failed.diagnostics.ms = ElapsedMs(start);
+    return failed;
+  }
+  // The mask is Definition 1 under the returned pose.
+  inliers = FindInliers(rig, correspondences, ransac.usable, cur_from_prev, options_.inlier_threshold_px2);
+
+  PoseSolverResult result;
+  result.success = true;
+  result.cur_from_prev = cur_from_prev;
+  result.inliers.assign(correspondences.size(), false);
+  for (int i : inliers) result.inliers[i] = true;
+  result.diagnostics.hypotheses = ransac.hypotheses;
+  result.diagnostics.iterations = refinement.iterations;
+  result.diagnostics.final_cost = refinement.final_cost;
+  result.diagnostics.inliers = static_cast<int>(inliers.size());
+  result.diagnostics.ms = ElapsedMs(start);
+  return result;
+}
+
+}  // namespace cforb

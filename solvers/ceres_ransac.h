@@ -1,0 +1,61 @@
+#pragma once
+// The default frame-to-frame solver: RANSAC over 3-point samples with cheap hypotheses (closed-form alignment
+// of the stereo-triangulated points, polished by a few Gauss-Newton steps), scored by the paper's Definition 1,
+// then one Ceres refinement on the inliers with the Huber-robustified StereoReprojectionCost.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+
+#include "solvers/correspondence.h"
+#include "solvers/pose_solver.h"
+#include "solvers/stereo_rig.h"
+
+namespace cforb {
+
+struct CeresRansacOptions {
+  enum class Hypothesis {
+    kClosedForm,   // align the 3 points triangulated in both frames (Umeyama), then GN on their 12 residuals
+    kGaussNewton,  // libviso2's: GN on the 12 residuals from the prior (or identity)
+  };
+  Hypothesis hypothesis = Hypothesis::kClosedForm;
+  int ransac_iterations = 200;  // an upper bound: the early exit usually stops far sooner
+  double confidence = 0.999;    // early exit once this sure of an outlier-free sample; >= 1 disables it
+  // Definition 1's theta in px^2 (left + right squared error): libviso2's 2 px applied to each of the 4
+  // coordinates, 4 * 2^2. The prediction carries the previous frame's noise too: at sigma = 0.5 px on both
+  // frames 95 % of true inliers lie below 8.6 px^2 and 99 % below 15.6 (tests/solvers, InlierThreshold test).
+  double inlier_threshold_px2 = 16.0;
+  int min_inliers = 6;
+  int minimal_gn_iterations = 5;  // polish steps of a closed-form hypothesis (20 for kGaussNewton)
+  // GN on the best hypothesis' inliers before Ceres, then re-select: cheap and lifts the inlier recall of a
+  // hypothesis made from 3 noisy points.
+  bool local_optimization = true;
+  // Huber on the 4-vector of a point, in pixels: ~2 sigma of KITTI's sub-pixel matches, so good points keep
+  // their quadratic weight and mismatches that slip under theta lose it.
+  double huber_delta_px = 1.0;
+  int solver_iterations = 10;
+  // Refine the inliers' points too, with their previous-frame observations (when the correspondences carry
+  // the ones the points were triangulated from): two-view stereo BA, DENSE_SCHUR. 29 % lower translation
+  // rms on the synthetic test (4.10 -> 2.93 mm) but several times the time (docs/solvers.md), so off: the points are
+  // fixed data, as in the paper, and the solve is DENSE_QR on the pose; SlidingWindowBA refines points over several
+  // frames.
+  bool refine_points = false;
+  double min_depth_m = 0.1;
+  double max_depth_m = 1000.0;  // farther points are treated as at infinity
+  uint64_t seed = 0;
+
+  void Check() const;  // throws std::invalid_argument
+};
+
+class CeresRansac : public PoseSolver {
+ public:
+  explicit CeresRansac(const CeresRansacOptions& options = CeresRansacOptions());
+  PoseSolverResult Solve(const StereoRig& rig, const Correspondences& correspondences,
+                         const std::optional<Eigen::Isometry3d>& prior_cur_from_prev = std::nullopt) override;
+
+  const CeresRansacOptions& options() const { return options_; }
+
+ private:
+  CeresRansacOptions options_;
+};
+
+}  // namespace cforb

@@ -1,0 +1,56 @@
+#pragma once
+// The RANSAC loop both frame-to-frame solvers share: screening of the input (too few / behind / at infinity /
+// collinear), seeded 3-point sampling, scoring by the paper's Definition 1 and the adaptive early exit.
+// The minimal solver (how a hypothesis is made from 3 points) is what differs between the solvers.
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "solvers/correspondence.h"
+#include "solvers/pose_solver.h"
+#include "solvers/stereo_rig.h"
+
+namespace cforb {
+
+struct RansacSettings {
+  int max_iterations = 200;            // minimal samples drawn at most
+  double confidence = 0.999;           // early exit once this sure of an outlier-free sample; >= 1 disables it
+  double inlier_threshold_px2 = 16.0;  // theta of Definition 1: left + right squared reprojection error
+  int min_inliers = 6;
+  double min_depth_m = 0.1;     // closer points (or behind) cannot be used
+  double max_depth_m = 1000.0;  // farther points count as at infinity: they fix no translation
+  uint64_t seed = 0;
+};
+
+using MinimalSample = std::array<int, 3>;
+// Makes cur_from_prev from 3 correspondences (indices into the input); false when it cannot.
+using MinimalSolver = std::function<bool(const MinimalSample& sample, Eigen::Isometry3d* cur_from_prev)>;
+
+struct RansacOutcome {
+  SolverFailure failure = SolverFailure::kNone;
+  std::string reason;
+  std::vector<int> usable;  // indices of finite correspondences in front of the camera and not at infinity
+  Eigen::Isometry3d cur_from_prev = Eigen::Isometry3d::Identity();
+  std::vector<int> inliers;  // of the best hypothesis, indices into the input
+  int hypotheses = 0;
+};
+
+RansacOutcome RunRansac(const StereoRig& rig, const Correspondences& correspondences, const RansacSettings& settings,
+                        const std::optional<Eigen::Isometry3d>& prior, const MinimalSolver& minimal_solver);
+
+// Indices among `candidates` whose Definition 1 error under `cur_from_prev` is below the threshold.
+std::vector<int> FindInliers(const StereoRig& rig, const Correspondences& correspondences,
+                             const std::vector<int>& candidates, const Eigen::Isometry3d& cur_from_prev,
+                             double inlier_threshold_px2);
+
+// A failed result: identity pose, all-false mask, the reason "<failure name>: <details>".
+PoseSolverResult MakeFailure(SolverFailure failure, const std::string& details, size_t num_correspondences);
+
+// Throws std::invalid_argument unless the rig is valid.
+void CheckRig(const StereoRig& rig);
+
+}  // namespace cforb

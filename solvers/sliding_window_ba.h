@@ -1,0 +1,67 @@
+#pragma once
+// Optional refinement behind the frame-to-frame solvers: bundle adjustment over the last K frames with the
+// points of the tracks they share. Stereo reprojection residuals (StereoReprojectionCost) with Huber, the oldest
+// pose fixed for the gauge (stereo fixes the scale), Schur elimination of the points, bounded iterations.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "solvers/stereo_rig.h"
+
+namespace cforb {
+
+struct WindowObservation {
+  int64_t track_id = -1;
+  Eigen::Vector2d left = Eigen::Vector2d::Zero();   // (u, v) in the left image of the frame
+  Eigen::Vector2d right = Eigen::Vector2d::Zero();  // (u, v) in the right image
+};
+
+struct WindowFrame {
+  Eigen::Isometry3d world_from_cam = Eigen::Isometry3d::Identity();  // left camera; the initial estimate
+  std::vector<WindowObservation> observations;
+};
+
+struct SlidingWindowOptions {
+  int window_size = 5;            // K: how many frames the caller keeps; Refine() uses the frames it is given
+  double huber_delta_px = 1.0;    // on the 4-vector of an observation, as in CeresRansac
+  int max_iterations = 10;        // bounds the cost per frame
+  int min_track_frames = 2;       // a point needs at least this many frames to tie poses together
+  bool use_sparse_schur = false;  // SPARSE_SCHUR (for large windows) instead of DENSE_SCHUR
+  // A point is triangulated from its first observation with at least this disparity: below 1 px (~386 m on
+  // KITTI) the depth is mostly noise and would start far from its optimum.
+  double min_disparity_px = 1.0;
+  // Ceres' relative cost-change stop. 1e-4 instead of Ceres' 1e-6: on the benchmark's K = 5 window it stops
+  // after 5 instead of 7 iterations at a final cost 3e-5 (relative) higher: the per-frame budget matters more.
+  double function_tolerance = 1e-4;
+
+  void Check() const;  // throws std::invalid_argument
+};
+
+struct SlidingWindowResult {
+  bool success = false;
+  std::string failure_reason;                                   // empty on success
+  std::vector<Eigen::Isometry3d> world_from_cam;                // refined, oldest first; the input poses on failure
+  std::unordered_map<int64_t, Eigen::Vector3d> point_in_world;  // by track id
+  int num_points = 0;
+  int num_residuals = 0;
+  double initial_cost = 0.0;  // Ceres' 0.5 * sum of Huber-robustified squared residuals
+  double final_cost = 0.0;
+  double ms = 0.0;
+};
+
+class SlidingWindowBA {
+ public:
+  explicit SlidingWindowBA(const SlidingWindowOptions& options = SlidingWindowOptions());
+  // `frames` oldest first; their poses are the initial estimates and the first one stays fixed.
+  SlidingWindowResult Refine(const StereoRig& rig, const std::vector<WindowFrame>& frames) const;
+
+  const SlidingWindowOptions& options() const { return options_; }
+
+ private:
+  SlidingWindowOptions options_;
+};
+
+}  // namespace cforb

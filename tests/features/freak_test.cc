@@ -1,0 +1,405 @@
+// FREAK (cforb/features/freak.h) on real KITTI 06 frames: invariance to rotation and scale measured as matching
+// recall next to cv::ORB and cv::BRISK descriptors on the same keypoints, determinism, the spread of unrelated
+// descriptors, cv::Feature2D drop-in use and border handling.
+#include "cforb/features/freak.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cforb/features/hamming.h"
+#include "tests/testing/test_data.h"
+
+namespace cforb {
+namespace {
+
+cv::Mat LoadGray(const std::string& root, const std::string& relative) {
+  const cv::Mat image = cv::imread(root + "/" + relative, cv::IMREAD_GRAYSCALE);
+  EXPECT_FALSE(image.empty()) << root + "/" + relative;
+  return image;
+}
+
+cv::Mat Frame06(const std::string& root, int index = 0) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "kitti/sequences/06/image_0/%06d.png", index);
+  return LoadGray(root, name);
+}
+
+std::vector<cv::KeyPoint> DetectOrb(const cv::Mat& image, int n) {
+  std::vector<cv::KeyPoint> keypoints;
+  cv::ORB::create(n)->detect(image, keypoints);
+  return keypoints;
+}
+
+// Rotation by `degrees` about the image centre and scaling by `scale`, shifted so the whole warped image fits the
+// returned canvas size.
+struct Warp {
+  cv::Mat affine;  // 2x3 CV_64F, original -> warped pixel coordinates
+  cv::Size size;
+};
+
+Warp MakeWarp(const cv::Size& size, double degrees, double scale) {
+  const cv::Point2f centre(0.5f * (size.width - 1), 0.5f * (size.height - 1));
+  cv::Mat affine = cv::getRotationMatrix2D(centre, degrees, scale);
+  std::vector<cv::Point2f> corners = {{0, 0}, {size.width - 1.0f, 0}, {0, size.height - 1.0f},
+                                      {size.width - 1.0f, size.height - 1.0f}};
+  cv::transform(corners, corners, affine);
+  float min_x = corners[0].x, max_x = corners[0].x, min_y = corners[0].y, max_y = corners[0].y;
+  for (const cv::Point2f& c : corners) {
+    min_x = std::min(min_x, c.x);
+    max_x = std::max(max_x, c.x);
+    min_y = std::min(min_y, c.y);
+    max_y = std::max(max_y, c.y);
+  }
+  affine.at<double>(0, 2) -= min_x;
+  affine.at<double>(1, 2) -= min_y;
+  return {affine, cv::Size(static_cast<int>(std::ceil(max_x - min_x)) + 1, static_cast<int>(std::ceil(max_y - min_y)) + 1)};
+}
+
+cv::Point2f Apply(const cv::Mat& affine, const cv::Point2f& p) {
+  const auto* a = affine.ptr<double>();
+  return {static_cast<float>(a[0] * p.x + a[1] * p.y + a[2]), static_cast<float>(a[3] * p.x + a[4] * p.y + a[5])};
+}
+
+// Descriptors of three extractors restricted to the keypoints all three keep (tracked through class_id).
+struct Described {
+  std::vector<cv::Point2f> points;
+  std::map<std::string, cv::Mat> descriptors;
+};
+
+const std::vector<std::string> kExtractors = {"FREAK", "ORB", "BRISK"};
+
+// Created once: building BRISK's pattern is not free.
+cv::Ptr<cv::Feature2D> Extractor(const std::string& name) {
+  static const std::map<std::string, cv::Ptr<cv::Feature2D>> extractors = {
+      {"FREAK", Freak::create()}, {"ORB", cv::ORB::create()}, {"BRISK", cv::BRISK::create()}};
+  return extractors.at(name);
+}
+
+Described DescribeAll(const cv::Mat& image, std::vector<cv::KeyPoint> keypoints) {
+  for (size_t i = 0; i < keypoints.size(); ++i) keypoints[i].class_id = static_cast<int>(i);
+  std::map<std::string, std::map<int, cv::Mat>> rows;
+  std::set<int> common;
+  for (size_t i = 0; i < keypoints.size(); ++i) common.insert(static_cast<int>(i));
+  for (const std::string& name : kExtractors) {
+    std::vector<cv::KeyPoint> kept = keypoints;
+    cv::Mat descriptors;
+    Extractor(name)->compute(image, kept, descriptors);
+    std::set<int> ids;
+    for (size_t k = 0; k < kept.size(); ++k) {
+      rows[name][kept[k].class_id] = descriptors.row(static_cast<int>(k));
+      ids.insert(kept[k].class_id);
+    }
+    std::set<int> both;
+    std::set_intersection(common.begin(), common.end(), ids.begin(), ids.end(), std::inserter(both, both.begin()));
+    common = both;
+  }
+  Described out;
+  for (int id : common) out.points.push_back(keypoints[id].pt);
+  for (const std::string& name : kExtractors) {
+    for (int id : common) out.descriptors[name].push_back(rows[name][id]);
+  }
+  return out;
+}
+
+using Distance = std::function<int(const uint8_t*, const uint8_t*, int)>;
+
+// Recall of nearest-neighbour matching: among original keypoints that have a warped keypoint within 3 px of their
+// mapped position, the fraction whose descriptor nearest neighbour in the warped image is within 3 px.
+double Recall(const Described& original, const Described& warped, const cv::Mat& affine, const std::string& name,
+              const Distance& distance) {
+  constexpr float kTolerance = 3.0f;
+  const cv::Mat& a = original.descriptors.at(name);
+  const cv::Mat& b = warped.descriptors.at(name);
+  int with_truth = 0;
+  int correct = 0;
+  for (size_t i = 0; i < original.points.size(); ++i) {
+    const cv::Point2f mapped = Apply(affine, original.points[i]);
+    bool has_truth = false;
+    int best = kNoMatch;
+    int best_j = -1;
+    for (size_t j = 0; j < warped.points.size(); ++j) {
+      has_truth = has_truth || cv::norm(warped.points[j] - mapped) < kTolerance;
+      const int d = distance(a.ptr<uint8_t>(static_cast<int>(i)), b.ptr<uint8_t>(static_cast<int>(j)), a.cols);
+      if (d < best) {
+        best = d;
+        best_j = static_cast<int>(j);
+      }
+    }
+    if (!has_truth) continue;
+    ++with_truth;
+    if (best_j >= 0 && cv::norm(warped.points[best_j] - mapped) < kTolerance) ++correct;
+  }
+  return with_truth > 0 ? static_cast<double>(correct) / with_truth : 0.0;
+}
+
+struct TransformCase {
+  const char* name;
+  double degrees;
+  double scale;
+  double min_freak_recall;  // measured value minus a margin (docs/freak.md)
+};
+
+// Measured FREAK recall (docs/freak.md): 0.897 0.878 0.867 0.983 0.795 0.846; bounds are 0.03 below.
+const TransformCase kCases[] = {
+    {"rot15", 15, 1.0, 0.867}, {"rot30", 30, 1.0, 0.848},     {"rot60", 60, 1.0, 0.837},
+    {"rot90", 90, 1.0, 0.953}, {"scale0.75", 0, 0.75, 0.765}, {"scale1.33", 0, 1.33, 0.816},
+};
+
+// Measured bounds (docs/freak.md).
+// Coarse threshold 30 of 128 bits: rot30 recall 0.878 as without the cascade, 0.881 of candidates rejected.
+constexpr int kDocumentedCoarseThreshold = 30;
+constexpr double kMinRejectedAtDocumentedThreshold = 0.85;
+// Measured 190.4 of 512: trained bits are not balanced (sum 2p(1-p) = 186.7 on the training set, see docs).
+constexpr double kUnrelatedMeanLow = 180.0;
+constexpr double kUnrelatedMeanHigh = 200.0;
+
+const Distance kFullHamming = [](const uint8_t* x, const uint8_t* y, int bytes) {
+  return HammingDistance(x, y, bytes);
+};
+
+TEST(FreakRealData, RecallUnderRotationAndScale) {
+  CFORB_DATA_ROOT_OR_SKIP(root);
+  const cv::Mat image = Frame06(root);
+  const Described original = DescribeAll(image, DetectOrb(image, 1500));
+  std::printf("| transform | keypoints kept (orig/warped) | FREAK | ORB | BRISK |\n|---|---|---|---|---|\n");
+  for (const TransformCase& c : kCases) {
+    const Warp warp = MakeWarp(image.size(), c.degrees, c.scale);
+    cv::Mat warped_image;
+    cv::warpAffine(image, warped_image, warp.affine, warp.size, cv::INTER_LINEAR);
+    const Described warped = DescribeAll(warped_image, DetectOrb(warped_image, 1500));
+    std::map<std::string, double> recall;
+    for (const std::string& name : kExtractors) recall[name] = Recall(original, warped, warp.affine, name, kFullHamming);
+    std::printf("| %s | %zu / %zu | %.3f | %.3f | %.3f |\n", c.name, original.points.size(), warped.points.size(),
+                recall["FREAK"], recall["ORB"], recall["BRISK"]);
+    EXPECT_GE(recall["FREAK"], c.min_freak_recall) << c.name;
+  }
+}
+
+
+// The cascade (hamming.h) compares the last 48 bytes only when the first 16 pass; this sweep prints, per coarse
+// threshold, the recall it keeps and the share of candidate pairs it rejects after 16 bytes (docs/freak.md).
+TEST(FreakRealData, CascadeThresholdKeepsRecall) {
+  CFORB_DATA_ROOT_OR_SKIP(root);
+  const cv::Mat image = Frame06(root);
+  const Described original = DescribeAll(image, DetectOrb(image, 1500));
+  const TransformCase& c = kCases[1];  // rot30
+  const Warp warp = MakeWarp(image.size(), c.degrees, c.scale);
+  cv::Mat warped_image;
+  cv::warpAffine(image, warped_image, warp.affine, warp.size, cv::INTER_LINEAR);
+  const Described warped = DescribeAll(warped_image, DetectOrb(warped_image, 1500));
+  const double full = Recall(original, warped, warp.affine, "FREAK", kFullHamming);
+  std::printf("| coarse threshold (of 128 bits) | recall rot30 | candidates rejected after 16 bytes |\n|---|---|---|\n");
+  std::map<int, std::pair<double, double>> sweep;
+  for (int threshold : {20, 25, 30, 35, 40, 128}) {
+    long rejected = 0;
+    long total = 0;
+    const Distance cascade = [&](const uint8_t* x, const uint8_t* y, int bytes) {
+      const int d = CascadeHammingDistance(x, y, bytes, threshold);
+      rejected += d == kNoMatch;
+      ++total;
+      return d;
+    };
+    const double recall = Recall(original, warped, warp.affine, "FREAK", cascade);
+    sweep[threshold] = {recall, static_cast<double>(rejected) / total};
+    std::printf("| %d | %.3f | %.3f |\n", threshold, recall, sweep[threshold].second);
+  }
+  EXPECT_DOUBLE_EQ(sweep[128].first, full);  // no rejection at all: the cascade is plain Hamming
+  EXPECT_EQ(sweep[128].second, 0.0);
+  // The documented threshold (docs/freak.md): loses at most 0.01 recall and rejects most candidates early.
+  EXPECT_GE(sweep[kDocumentedCoarseThreshold].first, full - 0.01);
+  EXPECT_GE(sweep[kDocumentedCoarseThreshold].second, kMinRejectedAtDocumentedThreshold);
+}
+
+TEST(FreakRealData, SamePatchGivesIdenticalBits) {
+  CFORB_DATA_ROOT_OR_SKIP(root);
+  const cv::Mat image = Frame06(root);
+  // The same 120x120 patch pasted twice into one canvas, at an integer offset of (200, 30).
+  const cv::Rect patch(500, 150, 120, 120);
+  cv::Mat canvas(200, 400, CV_8U, cv::Scalar(0));
+  image(patch).copyTo(canvas(cv::Rect(10, 10, 120, 120)));
+  image(patch).copyTo(canvas(cv::Rect(210, 40, 120, 120)));
+  std::vector<cv::KeyPoint> keypoints;
+  for (float size : {31.0f, 40.0f}) {
+    keypoints.emplace_back(cv::Point2f(70.3f, 70.6f), size);
+    keypoints.emplace_back(cv::Point2f(270.3f, 100.6f), size);
+  }
+  cv::Ptr<Freak> freak = Freak::create();
+  cv::Mat first, second;
+  std::vector<cv::KeyPoint> kept_first = keypoints, kept_second = keypoints;
+  freak->compute(canvas, kept_first, first);
+  freak->compute(canvas, kept_second, second);
+  ASSERT_EQ(first.rows, 4);
+  EXPECT_EQ(cv::norm(first, second, cv::NORM_HAMMING), 0.0);  // twice the same call
+  for (int k = 0; k < 4; k += 2) {
+    EXPECT_EQ(HammingDistance(first.ptr<uint8_t>(k), first.ptr<uint8_t>(k + 1), 64), 0) << "size " << k;
+    EXPECT_NEAR(kept_first[k].angle, kept_first[k + 1].angle, 1e-3);  // integral sums differ in rounding only
+  }
+  // Not a constant descriptor: the two sizes sample different fields.
+  EXPECT_GT(HammingDistance(first.ptr<uint8_t>(0), first.ptr<uint8_t>(2), 64), 10);
+}
+
+TEST(FreakRealData, UnrelatedPatchesAreHalfTheBitsApart) {
+  CFORB_DATA_ROOT_OR_SKIP(root);
+  // Keypoints of two different sequences (06 and 00): no patch is shared.
+  const cv::Mat a = Frame06(root);
+  const cv::Mat b = LoadGray(root, "kitti/sequences/00/image_0/000000.png");
+  std::vector<cv::KeyPoint> ka = DetectOrb(a, 1000), kb = DetectOrb(b, 1000);
+  cv::Mat da, db;
+  Freak::create()->compute(a, ka, da);
+  Freak::create()->compute(b, kb, db);
+  ASSERT_GT(da.rows, 500);
+  ASSERT_GT(db.rows, 500);
+  double sum = 0.0;
+  long count = 0;
+  for (int i = 0; i < da.rows; ++i) {
+    for (int j = 0; j < db.rows; ++j) {
+      sum += HammingDistance(da.ptr<uint8_t>(i), db.ptr<uint8_t>(j), 64);
+      ++count;
+    }
+  }
+  const double mean = sum / count;
+  std::printf("mean Hamming distance of unrelated descriptors: %.1f of 512 bits\n", mean);
+  EXPECT_GT(mean, kUnrelatedMeanLow);
+  EXPECT_LT(mean, kUnrelatedMeanHigh);
+}
+
+TEST(FreakRealData, DropsInAsFeature2D) {
+  CFORB_DATA_ROOT_OR_SKIP(root);
+  const cv::Mat image = Frame06(root);
+  // An exact integer shift of the frame: every descriptor must reappear bit for bit.
+  const cv::Mat shift = (cv::Mat_<double>(2, 3) << 1, 0, 17, 0, 1, 9);
+  cv::Mat shifted;
+  cv::warpAffine(image, shifted, shift, image.size() + cv::Size(17, 9), cv::INTER_NEAREST);
+  std::vector<cv::KeyPoint> keypoints = DetectOrb(image, 500), moved;
+  for (cv::KeyPoint k : keypoints) {
+    k.pt += cv::Point2f(17, 9);
+    moved.push_back(k);
+  }
+  cv::Ptr<cv::Feature2D> extractor = Freak::create();
+  EXPECT_EQ(extractor->descriptorSize(), 64);
+  EXPECT_EQ(extractor->descriptorType(), CV_8U);
+  EXPECT_EQ(extractor->defaultNorm(), cv::NORM_HAMMING);
+  EXPECT_EQ(extractor->getDefaultName(), "CFORB.Freak");
+  cv::Mat d1, d2;
+  extractor->compute(image, keypoints, d1);
+  extractor->compute(shifted, moved, d2);
+  ASSERT_EQ(d1.rows, static_cast<int>(keypoints.size()));
+  ASSERT_EQ(d1.rows, d2.rows);
+  ASSERT_GT(d1.rows, 450);
+  EXPECT_EQ(d1.type(), CV_8UC1);
+  EXPECT_EQ(d1.cols, 64);
+  std::vector<cv::DMatch> matches;
+  cv::BFMatcher(extractor->defaultNorm(), /*crossCheck=*/true).match(d1, d2, matches);
+  int exact = 0;
+  for (const cv::DMatch& m : matches) {
+    exact += m.distance == 0.0f && cv::norm(moved[m.trainIdx].pt - keypoints[m.queryIdx].pt - cv::Point2f(17, 9)) < 1e-3;
+  }
+  // Keypoints at the same position on different ORB levels may share a descriptor; all others match exactly.
+  EXPECT_GE(exact, static_cast<int>(0.97 * d1.rows));
+  // No detector: detect() through the base class must refuse clearly.
+  std::vector<cv::KeyPoint> none;
+  EXPECT_THROW(extractor->detect(image, none), std::invalid_argument);
+}
+
+TEST(Freak, RemovesKeypointsWhosePatternLeavesTheImage) {
+  cv::Mat image(200, 300, CV_8U);
+  cv::randu(image, 0, 255);
+  // Size 31 is the reference size: the pattern radius is pattern_scale = 22 px.
+  const std::vector<cv::KeyPoint> keypoints = {
+      {cv::Point2f(21.9f, 100), 31},  {cv::Point2f(22.0f, 100), 31},  {cv::Point2f(150, 5), 31},
+      {cv::Point2f(150, 100), 31},    {cv::Point2f(277.0f, 100), 31}, {cv::Point2f(277.1f, 100), 31},
+      {cv::Point2f(150, 177.5f), 31}, {cv::Point2f(150, 60), 93},     {cv::Point2f(150, 100), 93}};
+  std::vector<cv::KeyPoint> kept = keypoints;
+  cv::Mat descriptors;
+  Freak::create()->compute(image, kept, descriptors);
+  // Size 93 = 3 x reference: radius 66 px (scale index rounding gives 2^(25/16) = 2.95, radius 65.0).
+  const std::vector<int> expected = {1, 3, 4, 8};
+  ASSERT_EQ(kept.size(), expected.size());
+  ASSERT_EQ(descriptors.rows, static_cast<int>(expected.size()));
+  for (size_t k = 0; k < expected.size(); ++k) {
+    EXPECT_EQ(kept[k].pt, keypoints[expected[k]].pt) << k;
+    // Rows follow the kept keypoints: describing a kept keypoint alone gives the same row.
+    std::vector<cv::KeyPoint> alone = {keypoints[expected[k]]};
+    cv::Mat single;
+    Freak::create()->compute(image, alone, single);
+    EXPECT_EQ(cv::norm(single.row(0), descriptors.row(static_cast<int>(k)), cv::NORM_HAMMING), 0.0) << k;
+  }
+  std::vector<cv::KeyPoint> empty;
+  Freak::create()->compute(image, empty, descriptors);
+  EXPECT_EQ(descriptors.rows, 0);
+}
+
+TEST(Freak, SizelessKeypointsTakeTheReferenceScale) {
+  cv::Mat image(200, 300, CV_8U);
+  cv::randu(image, 0, 255);
+  FreakOptions options;
+  options.n_octaves = 1;  // scales 0.5 .. 0.96: the reference scale 1 is clamped to the last one
+  std::vector<cv::KeyPoint> keypoints = {{cv::Point2f(150, 100), 0.0f}, {cv::Point2f(150, 100), 29.8f}};
+  cv::Mat descriptors;
+  Freak::create(options)->compute(image, keypoints, descriptors);
+  ASSERT_EQ(descriptors.rows, 2);
+  EXPECT_EQ(cv::norm(descriptors.row(0), descriptors.row(1), cv::NORM_HAMMING), 0.0);
+  // Upright pattern without scale normalisation: the angle is left alone, any size gives the same bits.
+  options = FreakOptions{};
+  options.orientation_normalized = false;
+  options.scale_normalized = false;
+  keypoints = {{cv::Point2f(150, 100), 10.0f, 45.0f}, {cv::Point2f(150, 100), 60.0f, 45.0f}};
+  Freak::create(options)->compute(image, keypoints, descriptors);
+  ASSERT_EQ(descriptors.rows, 2);
+  EXPECT_EQ(cv::norm(descriptors.row(0), descriptors.row(1), cv::NORM_HAMMING), 0.0);
+  EXPECT_EQ(keypoints[0].angle, 45.0f);
+}
+
+TEST(Freak, OptionsCheck) {
+  FreakOptions options;
+  EXPECT_NO_THROW(options.Check());
+  options.pattern_scale = 0.0f;
+  EXPECT_THROW(options.Check(), std::invalid_argument);
+  EXPECT_THROW(Freak::create(options), std::invalid_argument);
+  options = FreakOptions{};
+  options.n_octaves = 0;
+  EXPECT_THROW(options.Check(), std::invalid_argument);
+  options.n_octaves = 9;
+  EXPECT_THROW(options.Check(), std::invalid_argument);
+}
+
+TEST(Freak, PairTableIsValidAndCoarseFirst) {
+  const auto& pairs = FreakPairs();
+  const auto& unit = FreakPattern::UnitPattern();
+  std::set<std::pair<int, int>> seen;
+  for (const FreakPair& p : pairs) {
+    ASSERT_GE(p.a, 0);
+    ASSERT_LT(p.b, FreakPattern::kNumFields);
+    ASSERT_NE(p.a, p.b);
+    EXPECT_TRUE(seen.insert({std::min(p.a, p.b), std::max(p.a, p.b)}).second) << p.a << "," << p.b;
+  }
+  // Coarse to fine: the first 128 tests (the cascade's 16 bytes) use larger fields than any later test.
+  auto size = [&](const FreakPair& p) { return unit[p.a].sigma + unit[p.b].sigma; };
+  for (int i = 1; i < 512; ++i) EXPECT_GE(size(pairs[i - 1]), size(pairs[i]) - 1e-6f) << i;
+  EXPECT_GT(size(pairs[0]), 2.0f * size(pairs[511]));
+}
+
+TEST(Freak, UnitPatternGeometry) {
+  const auto& unit = FreakPattern::UnitPattern();
+  // Outer ring + its sigma reaches radius 1; the centre field sits at the keypoint.
+  EXPECT_NEAR(std::hypot(unit[0].x, unit[0].y) + unit[0].sigma, 1.0f, 1e-6f);
+  EXPECT_EQ(unit[42].x, 0.0f);
+  EXPECT_EQ(unit[42].y, 0.0f);
+  // Odd rings are turned by 30 degrees against even ones.
+  EXPECT_NEAR(std::atan2(unit[6].y, unit[6].x) - std::atan2(unit[0].y, unit[0].x), M_PI / 6, 1e-6);
+  for (int i = 0; i < 42; ++i) EXPECT_NEAR(unit[i].sigma, 0.5f * std::hypot(unit[i].x, unit[i].y), 1e-6f) << i;
+}
+
+}  // namespace
+}  // namespace cforb

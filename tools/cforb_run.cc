@@ -1,0 +1,117 @@
+// cforb_run: stereo visual odometry over dataset sequences, one result folder per run.
+//
+//   cforb_run                                   # the embedded default: synthetic street, 300 frames, evaluated
+//   cforb_run --flagfile=configs/kitti.flags --out=results/kitti
+//
+// Per sequence NN: OUT/NN.txt (KITTI rows), OUT/NN_tum.txt, OUT/NN_frames.csv, and with ground truth
+// OUT/NN_eval.{json,txt} and OUT/plots/; for the run OUT/summary.md and OUT/summary.json.
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+
+#include "cforb/io/error.h"
+#include "tools/tool_common.h"
+
+namespace cforb::tools {
+namespace {
+
+std::string ErrCell(const EvalNumbers& eval, bool translation) {
+  if (!eval.valid) return "n/a";
+  return translation ? Fixed(eval.t_err_percent, 3) : Fixed(eval.r_err_deg_per_m, 4);
+}
+
+std::string SummaryMarkdown(const RunConfig& config, const std::vector<SequenceResult>& results,
+                            const EvalNumbers& pooled) {
+  std::ostringstream md;
+  md << "| sequence | frames | t_err % | r_err deg/m | segments | lost | median ms/frame |\n";
+  md << "|---|---:|---:|---:|---:|---:|---:|\n";
+  int frames = 0;
+  int lost = 0;
+  std::vector<double> all_ms;
+  for (const SequenceResult& r : results) {
+    md << "| " << r.name << " | " << r.world_from_cam.size() << " | " << ErrCell(r.eval, true) << " | "
+       << ErrCell(r.eval, false) << " | " << r.eval.segments << " | " << r.lost_frames << " | "
+       << Fixed(r.median_ms_total, 1) << " |\n";
+    frames += static_cast<int>(r.world_from_cam.size());
+    lost += r.lost_frames;
+    for (size_t i = 1; i < r.stats.size(); ++i) all_ms.push_back(r.stats[i].ms.total);
+  }
+  if (results.size() > 1) {
+    md << "| pooled | " << frames << " | " << ErrCell(pooled, true) << " | " << ErrCell(pooled, false) << " | "
+       << pooled.segments << " | " << lost << " | " << Fixed(Median(all_ms), 1) << " |\n";
+  }
+  md << "\ndataset " << config.dataset << ", solver " << config.label << ", lengths "
+     << (config.eval_lengths.empty() ? std::string("100..800 (official)") : "custom") << ", step "
+     << config.eval_step << "\n";
+  for (const SequenceResult& r : results) {
+    if (!r.eval.valid && !r.eval.note.empty()) md << "- " << r.name << ": " << r.eval.note << "\n";
+  }
+  return md.str();
+}
+
+std::string SummaryJson(const RunConfig& config, const std::vector<SequenceResult>& results,
+                        const EvalNumbers& pooled) {
+  auto eval_json = [](const EvalNumbers& e) {
+    std::ostringstream j;
+    if (!e.valid) return std::string("null");
+    j << "{\"t_err_percent\": " << Fixed(e.t_err_percent, 6) << ", \"r_err_deg_per_m\": " << Fixed(e.r_err_deg_per_m, 8)
+      << ", \"segments\": " << e.segments << "}";
+    return j.str();
+  };
+  std::ostringstream json;
+  json << "{\"dataset\": \"" << config.dataset << "\", \"solver\": \"" << SolverKindName(config.odometry.solver)
+       << "\", \"window\": " << config.odometry.window_size << ", \"sequences\": [";
+  for (size_t i = 0; i < results.size(); ++i) {
+    const SequenceResult& r = results[i];
+    json << (i ? ", " : "") << "{\"name\": \"" << r.name << "\", \"frames\": " << r.world_from_cam.size()
+         << ", \"lost_frames\": " << r.lost_frames << ", \"median_ms_per_frame\": " << Fixed(r.median_ms_total, 3)
+         << ", \"eval\": " << eval_json(r.eval) << "}";
+  }
+  json << "], \"pooled\": " << eval_json(pooled) << "}\n";
+  return json.str();
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream file(path);
+  if (!(file << text)) ThrowInputError(path, 0, "cannot write");
+}
+
+int Run() {
+  const RunConfig config = ConfigFromFlags();
+  EnsureWritableDir(config.out);
+  const auto sequences = OpenSequences(config);
+  const std::vector<SequenceResult> results = RunSequences(config, sequences, config.out);
+  const EvalNumbers pooled = PooledEval(config, results, config.out);
+  const std::string summary = SummaryMarkdown(config, results, pooled);
+  WriteText(config.out + "/summary.md", summary);
+  WriteText(config.out + "/summary.json", SummaryJson(config, results, pooled));
+  std::cout << summary << "results in " << config.out << "/\n";
+  return 0;
+}
+
+}  // namespace
+}  // namespace cforb::tools
+
+int main(int argc, char** argv) {
+  gflags::SetUsageMessage(
+      "stereo visual odometry over dataset sequences.\n"
+      "  cforb_run                                  synthetic street default (rendered once, then cached)\n"
+      "  cforb_run --flagfile=configs/kitti.flags   KITTI 06 from ../shared/data");
+  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  FLAGS_logtostderr = true;
+  google::InitGoogleLogging(argv[0]);
+  if (argc > 1) {
+    std::fprintf(stderr, "error: unexpected argument '%s' (flags are --name=value)\n", argv[1]);
+    return 1;
+  }
+  try {
+    return cforb::tools::Run();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+}

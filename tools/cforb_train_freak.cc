@@ -1,0 +1,200 @@
+// Trains the 512 FREAK comparison pairs (Alahi et al. 2012, section 4.2) and writes them as
+// cforb/features/freak_pairs.inc.
+//
+// Every one of the 43*42/2 = 903 field comparisons is evaluated on ORB keypoints of all images found under
+// --data_dir (sorted paths, so the output is deterministic). Tests are ordered by variance (mean closest to 0.5),
+// then kept greedily while their |correlation| with every test already kept stays below a threshold, raised
+// step by step until 512 survive. The 512 are finally ordered coarse to fine (largest fields first), so the
+// first 16 bytes hold the peripheral tests that the matching cascade compares first.
+//
+//   cforb_train_freak --data_dir=/work/shared/data --output=cforb/features/freak_pairs.inc
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <gflags/gflags.h>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "cforb/features/freak.h"
+
+DEFINE_string(data_dir, "/work/shared/data", "data root; every .png under kitti/ and kitti_color/ is used");
+DEFINE_string(output, "freak_pairs.inc", "where to write the pair table");
+DEFINE_int32(keypoints_per_image, 500, "cv::ORB nfeatures per image");
+DEFINE_double(initial_correlation, 0.2, "first |correlation| threshold of the greedy selection");
+DEFINE_double(correlation_step, 0.05, "threshold increase when fewer than 512 tests survive");
+
+namespace {
+
+constexpr int kNumFields = cforb::FreakPattern::kNumFields;
+constexpr int kNumPairs = 512;
+
+struct Test {
+  int a;
+  int b;
+};
+
+std::vector<std::string> FindImages(const std::string& root) {
+  std::vector<std::string> paths;
+  for (const char* sub : {"kitti", "kitti_color"}) {
+    const std::filesystem::path dir = std::filesystem::path(root) / sub;
+    if (!std::filesystem::exists(dir)) continue;
+    for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
+      if (entry.is_regular_file() && entry.path().extension() == ".png") paths.push_back(entry.path().string());
+    }
+  }
+  std::sort(paths.begin(), paths.end());
+  return paths;
+}
+
+// Bit-packed samples of one test: bit n is the outcome on keypoint n.
+class BitColumns {
+ public:
+  explicit BitColumns(int num_tests) : columns_(num_tests) {}
+  void Add(const std::vector<bool>& outcomes) {
+    if (samples_ % 64 == 0) {
+      for (auto& column : columns_) column.push_back(0);
+    }
+    for (size_t t = 0; t < columns_.size(); ++t) {
+      if (outcomes[t]) columns_[t].back() |= uint64_t{1} << (samples_ % 64);
+    }
+    ++samples_;
+  }
+  int64_t samples() const { return samples_; }
+  int64_t Ones(int t) const {
+    int64_t n = 0;
+    for (uint64_t w : columns_[t]) n += __builtin_popcountll(w);
+    return n;
+  }
+  int64_t BothOnes(int s, int t) const {
+    int64_t n = 0;
+    const auto& x = columns_[s];
+    const auto& y = columns_[t];
+    for (size_t i = 0; i < x.size(); ++i) n += __builtin_popcountll(x[i] & y[i]);
+    return n;
+  }
+
+ private:
+  std::vector<std::vector<uint64_t>> columns_;
+  int64_t samples_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  gflags::SetUsageMessage("Train the FREAK pair table: cforb_train_freak --data_dir=DIR --output=FILE");
+  gflags::ParseCommandLineFlags(&argc, &argv, true);
+
+  std::vector<Test> tests;
+  for (int a = 0; a < kNumFields; ++a) {
+    for (int b = a + 1; b < kNumFields; ++b) tests.push_back({a, b});
+  }
+  const int num_tests = static_cast<int>(tests.size());
+
+  const std::vector<std::string> images = FindImages(FLAGS_data_dir);
+  if (images.empty()) {
+    std::cerr << FLAGS_data_dir << ": no .png images under kitti/ or kitti_color/\n";
+    return 1;
+  }
+  const cforb::FreakPattern pattern(cforb::FreakOptions{});
+  cv::Ptr<cv::ORB> orb = cv::ORB::create(FLAGS_keypoints_per_image);
+  BitColumns samples(num_tests);
+  std::vector<bool> outcomes(num_tests);
+  float means[kNumFields];
+  for (const std::string& path : images) {
+    const cv::Mat gray = cv::imread(path, cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) {
+      std::cerr << path << ": cannot read image\n";
+      return 1;
+    }
+    std::vector<cv::KeyPoint> keypoints;
+    orb->detect(gray, keypoints);
+    const cv::Mat integral = cforb::FreakPattern::Integral(gray);
+    for (cv::KeyPoint& keypoint : keypoints) {
+      if (!pattern.FieldMeans(integral, &keypoint, means)) continue;
+      for (int t = 0; t < num_tests; ++t) outcomes[t] = means[tests[t].a] > means[tests[t].b];
+      samples.Add(outcomes);
+    }
+  }
+  const double n = static_cast<double>(samples.samples());
+  std::cerr << images.size() << " images, " << samples.samples() << " keypoints\n";
+
+  // Variance order: p (1 - p) is largest for a mean closest to 0.5; ties keep the field-index order.
+  std::vector<double> mean(num_tests);
+  for (int t = 0; t < num_tests; ++t) mean[t] = samples.Ones(t) / n;
+  std::vector<int> order(num_tests);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int s, int t) { return std::abs(mean[s] - 0.5) < std::abs(mean[t] - 0.5); });
+
+  // Pearson correlation of two binary tests: (E[xy] - ps pt) / sqrt(ps (1-ps) pt (1-pt)).
+  std::vector<float> correlation(static_cast<size_t>(num_tests) * num_tests, 0.0f);
+  for (int s = 0; s < num_tests; ++s) {
+    for (int t = s + 1; t < num_tests; ++t) {
+      const double var = mean[s] * (1 - mean[s]) * mean[t] * (1 - mean[t]);
+      const double c = var > 0 ? (samples.BothOnes(s, t) / n - mean[s] * mean[t]) / std::sqrt(var) : 1.0;
+      correlation[static_cast<size_t>(s) * num_tests + t] = correlation[static_cast<size_t>(t) * num_tests + s] =
+          static_cast<float>(c);
+    }
+  }
+
+  double threshold = FLAGS_initial_correlation;
+  std::vector<int> kept;
+  for (;; threshold += FLAGS_correlation_step) {
+    kept.clear();
+    for (int t : order) {
+      bool weak = true;
+      for (int k : kept) weak = weak && std::abs(correlation[static_cast<size_t>(t) * num_tests + k]) < threshold;
+      if (weak) kept.push_back(t);
+      if (static_cast<int>(kept.size()) == kNumPairs) break;
+    }
+    if (static_cast<int>(kept.size()) == kNumPairs || threshold > 1.0) break;
+  }
+  if (static_cast<int>(kept.size()) < kNumPairs) {
+    std::cerr << "only " << kept.size() << " tests survive even at correlation 1\n";
+    return 1;
+  }
+
+  // Coarse to fine: larger fields (sum of the two sigmas) first; ties keep the variance order.
+  const auto& unit = cforb::FreakPattern::UnitPattern();
+  auto coarseness = [&](int t) { return unit[tests[t].a].sigma + unit[tests[t].b].sigma; };
+  std::stable_sort(kept.begin(), kept.end(), [&](int s, int t) { return coarseness(s) > coarseness(t); });
+
+  // Expected Hamming distance of two descriptors of unrelated keypoints: sum over the tests of 2 p (1 - p).
+  double max_mean_offset = 0.0;
+  double expected_distance = 0.0;
+  for (int t : kept) {
+    max_mean_offset = std::max(max_mean_offset, std::abs(mean[t] - 0.5));
+    expected_distance += 2.0 * mean[t] * (1.0 - mean[t]);
+  }
+  std::ofstream out(FLAGS_output);
+  if (!out) {
+    std::cerr << FLAGS_output << ": cannot write\n";
+    return 1;
+  }
+  char line[256];
+  out << "// Trained FREAK comparison pairs {field a, field b}: bit = mean(a) > mean(b). Generated, do not edit.\n"
+      << "// Command: cforb_train_freak --data_dir=" << FLAGS_data_dir << " --keypoints_per_image="
+      << FLAGS_keypoints_per_image << " --initial_correlation=" << FLAGS_initial_correlation
+      << " --correlation_step=" << FLAGS_correlation_step << " --output=" << FLAGS_output << "\n"
+      << "// Inputs: every .png under kitti/ and kitti_color/ of the data root (" << images.size()
+      << " images: KITTI odometry 00 and 06 grey stereo, kitti_color 00 03 04 07 colour stereo read as grey),\n"
+      << "// cv::ORB(" << FLAGS_keypoints_per_image << ") keypoints, default FreakOptions: " << samples.samples()
+      << " keypoints.\n";
+  std::snprintf(line, sizeof(line),
+                "// Selection: |correlation| < %.2f with every earlier test; largest |mean - 0.5| kept = %.3f;\n"
+                "// expected distance of unrelated descriptors sum 2p(1-p) = %.1f bits.\n",
+                threshold, max_mean_offset, expected_distance);
+  out << line << "// Order: coarse to fine (sum of the two field sigmas, descending).\n";
+  for (int t : kept) out << "{" << tests[t].a << ", " << tests[t].b << "},\n";
+  std::cerr << "kept " << kept.size() << " tests at |correlation| < " << threshold << ", max |mean - 0.5| "
+            << max_mean_offset << ", expected unrelated distance " << expected_distance << " -> " << FLAGS_output << "\n";
+  return 0;
+}
