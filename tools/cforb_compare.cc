@@ -1,6 +1,6 @@
 // cforb_compare: several cforb_run configurations on the same sequences, one table and overlaid trajectories.
 //
-//   cforb_compare --flagfile=configs/kitti.flags \
+//   cforb_compare --flagfile=configs/kitti.flags
 //       --configs=configs/gn.flags,configs/ceres.flags,configs/ceres_window.flags --figure2 --out=results/compare
 //
 // The flags on the command line (here configs/kitti.flags) are the base; each config flagfile is applied on top of

@@ -95,19 +95,13 @@ DEFINE_bool(parallel_left_right, kFrontend.parallel_left_right, "extract left an
 DEFINE_int32(ransac_iterations, -1, "RANSAC samples (-1: the solver's default)");
 DEFINE_double(inlier_threshold_px2, -1.0, "Definition 1 inlier threshold, px^2 (-1: the solver's default)");
 DEFINE_double(huber_px, -1.0, "ceres: Huber loss delta, px (-1: default)");
+DEFINE_bool(refine_points, false, "ceres: also refine the points with their previous-frame observations");
 DEFINE_int32(solver_seed, 0, "RANSAC seed");
 
 namespace cforb::tools {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-int ParseInt(const std::string& flag, const std::string& text) {
-  char* end = nullptr;
-  const long value = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0') throw FlagError("--" + flag + ": '" + text + "' is not an integer");
-  return static_cast<int>(value);
-}
 
 double ParseDouble(const std::string& flag, const std::string& text) {
   char* end = nullptr;
@@ -187,6 +181,7 @@ void ApplySolverFlags(StereoOdometryOptions* options) {
     options->ceres.inlier_threshold_px2 = FLAGS_inlier_threshold_px2;
   }
   if (FLAGS_huber_px != -1.0) options->ceres.huber_delta_px = FLAGS_huber_px;
+  options->ceres.refine_points = FLAGS_refine_points;
   options->gauss_newton.seed = static_cast<uint64_t>(FLAGS_solver_seed);
   options->ceres.seed = static_cast<uint64_t>(FLAGS_solver_seed);
 }
@@ -262,7 +257,6 @@ RunConfig ConfigFromFlags() {
   }
   config.label = std::string(SolverKindName(config.odometry.solver)) +
                  (config.odometry.window_size > 0 ? "+window" + std::to_string(config.odometry.window_size) : "");
-  (void)ParseInt;
   return config;
 }
 

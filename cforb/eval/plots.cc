@@ -1,5 +1,6 @@
 #include "cforb/eval/plots.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -45,8 +46,21 @@ std::string PathScript(const SequenceEvaluation& sequence, const fs::path& dir, 
   }
   const fs::path dat = dir / (sequence.name + "_path.dat");
   WriteFile(dat, data.str());
+  // A square region around both paths (as the devkit's computeRoi): with equal axes alone, a straight drive
+  // squeezes into a sliver.
+  double x_min = 1e300, x_max = -1e300, z_min = 1e300, z_max = -1e300;
+  for (const auto* positions : {&sequence.gt_positions, &sequence.est_positions}) {
+    for (const auto& p : *positions) {
+      x_min = std::min(x_min, p.x()), x_max = std::max(x_max, p.x());
+      z_min = std::min(z_min, p.z()), z_max = std::max(z_max, p.z());
+    }
+  }
+  const double half = 0.55 * std::max({x_max - x_min, z_max - z_min, 1.0});
+  const double x_mid = 0.5 * (x_min + x_max), z_mid = 0.5 * (z_min + z_max);
   std::ostringstream gp;
   gp << "reset\nset term png size 900,900 noenhanced\nset output " << GnuplotString(png) << "\n"
+     << "set xrange [" << x_mid - half << ":" << x_mid + half << "]\nset yrange [" << z_mid - half << ":"
+     << z_mid + half << "]\n"
      << "set size ratio -1\nset xlabel \"x [m]\"\nset ylabel \"z [m]\"\nset title \"sequence " << sequence.name
      << "\"\n"
      << "plot " << GnuplotString(dat) << " using 1:2 with lines lw 2 lc rgb \"#FF0000\" title \"Ground Truth\", "

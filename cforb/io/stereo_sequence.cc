@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <stdexcept>
 #include <utility>
 
@@ -21,16 +23,37 @@ namespace fs = std::filesystem;
 
 std::string SizeText(int width, int height) { return std::to_string(width) + "x" + std::to_string(height); }
 
+// A PNG's container is checked before decoding: libpng reports a truncated or foreign file on stderr by itself,
+// which would break the one-line error rule; the signature and the closing IEND chunk catch both cases first.
+void CheckPngContainer(const std::string& path, const std::vector<uchar>& bytes) {
+  static const uchar kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  static const uchar kIend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
+  if (bytes.size() < sizeof(kSignature) || !std::equal(kSignature, kSignature + 8, bytes.begin())) {
+    ThrowInputError(path, 0, "not a PNG image (bad signature)");
+  }
+  if (bytes.size() < sizeof(kSignature) + sizeof(kIend) || !std::equal(kIend, kIend + 12, bytes.end() - 12)) {
+    ThrowInputError(path, 0, "truncated PNG (no closing IEND chunk)");
+  }
+}
+
+std::vector<uchar> ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) ThrowInputError(path, 0, "cannot open image");
+  return std::vector<uchar>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 // Reads one image as 8-bit grayscale. Colour goes through cv::cvtColor (gray = 0.299 R + 0.587 G + 0.114 B, rounded)
 // rather than IMREAD_GRAYSCALE, whose PNG path lets libpng convert with its own fixed-point rounding.
 cv::Mat ReadGray(const std::string& path) {
+  const std::vector<uchar> bytes = ReadBytes(path);
+  if (fs::path(path).extension() == ".png") CheckPngContainer(path, bytes);
   cv::Mat image;
   try {
-    image = cv::imread(path, cv::IMREAD_UNCHANGED);
+    image = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception&) {
     image.release();
   }
-  if (image.empty()) ThrowInputError(path, 0, "cannot read image (missing, truncated or not an image)");
+  if (image.empty()) ThrowInputError(path, 0, "cannot decode image (corrupt or not an image)");
   if (image.depth() != CV_8U) ThrowInputError(path, 0, "expected an 8-bit image");
   if (image.channels() == 3) {
     cv::cvtColor(image, image, cv::COLOR_BGR2GRAY);

@@ -195,7 +195,7 @@ TEST_F(CforbRunBadInput, FrameMissingInTheMiddle) {
 TEST_F(CforbRunBadInput, TruncatedFirstFrame) {
   // The first pair fixes the image size of the sequence, so it is read (and must be readable) at open time.
   TruncateFile(seq_ + "/image_0/000000.png", 2000);
-  ExpectFatal(Run(), {seq_ + "/image_0/000000.png", "cannot read image"});
+  ExpectFatal(Run(), {seq_ + "/image_0/000000.png", "truncated PNG"});
 }
 
 TEST_F(CforbRunBadInput, TruncatedPngMidRunIsSkippedAndMarkedLost) {

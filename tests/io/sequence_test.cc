@@ -171,7 +171,7 @@ TEST_F(FakeKitti, BadFramesFailWhenLoadedNamingTheFile) {
   EXPECT_EQ(ErrorOf([&] { sequence->LoadFrame(1); }), ImagePath("image_0", 1) + ": image is 16x9, expected 16x8");
   WriteText(ImagePath("image_1", 2), "this is not a PNG\n");
   EXPECT_EQ(ErrorOf([&] { sequence->LoadFrame(2); }),
-            ImagePath("image_1", 2) + ": cannot read image (missing, truncated or not an image)");
+            ImagePath("image_1", 2) + ": not a PNG image (bad signature)");
   // Truncated: the real PNG of frame 3 cut to its first 60 bytes (signature and header survive, data does not).
   std::string bytes;
   {
@@ -181,7 +181,7 @@ TEST_F(FakeKitti, BadFramesFailWhenLoadedNamingTheFile) {
   ASSERT_GT(bytes.size(), 60u);
   std::ofstream(ImagePath("image_0", 3), std::ios::binary) << bytes.substr(0, 60);
   EXPECT_EQ(ErrorOf([&] { sequence->LoadFrame(3); }),
-            ImagePath("image_0", 3) + ": cannot read image (missing, truncated or not an image)");
+            ImagePath("image_0", 3) + ": truncated PNG (no closing IEND chunk)");
   EXPECT_EQ(ErrorOf([&] { sequence->LoadFrame(0); }), "");
 }
 

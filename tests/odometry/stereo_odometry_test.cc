@@ -133,9 +133,11 @@ TEST(StereoOdometryKitti, BlackFrameIsLostThenRecovers) {
   // The pair after the black one has nothing to match against (its predecessor had no features): lost as well.
   EXPECT_TRUE(run.stats[kBlack + 1].lost);
   for (int i = 1; i < 21; ++i) {
-    if (i != kBlack && i != kBlack + 1) EXPECT_FALSE(run.stats[i].lost) << "frame " << i;
+    if (i != kBlack && i != kBlack + 1) {
+      EXPECT_FALSE(run.stats[i].lost) << "frame " << i;
+    }
   }
-  // Recovered: the motion measured after the gap matches the truth as well as before it.
+  // Recovered: the motion measured after the gap (frames 11 to 20) is within 3 % of the truth.
   const Eigen::Isometry3d est = run.estimate[kBlack + 1].inverse() * run.estimate[20];
   const Eigen::Isometry3d gt = clip.truth[kBlack + 1].inverse() * clip.truth[20];
   const double path = (gt.translation()).norm();
