@@ -42,6 +42,7 @@ if has_step consumer; then
   cmake -S examples/consumer -B build/consumer -G Ninja -DCMAKE_PREFIX_PATH="$ROOT/build/install" >/dev/null
   cmake --build build/consumer -j "$JOBS"
   ./build/consumer/cforb_consumer
+  ./build/consumer/cforb_solvers_consumer
 fi
 
 if has_step asan; then

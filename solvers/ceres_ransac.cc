@@ -122,14 +122,7 @@ PoseSolverResult CeresRansac::Solve(const StereoRig& rig, const Correspondences&
                                     const std::optional<Eigen::Isometry3d>& prior_cur_from_prev) {
   const auto start = std::chrono::steady_clock::now();
   CheckRig(rig);
-  RansacSettings settings;
-  settings.max_iterations = options_.ransac_iterations;
-  settings.confidence = options_.confidence;
-  settings.inlier_threshold_px2 = options_.inlier_threshold_px2;
-  settings.min_inliers = options_.min_inliers;
-  settings.min_depth_m = options_.min_depth_m;
-  settings.max_depth_m = options_.max_depth_m;
-  settings.seed = options_.seed;
+  const RansacSettings settings = RansacSettingsOf(options_);
 
   const Eigen::Isometry3d start_pose = prior_cur_from_prev.value_or(Eigen::Isometry3d::Identity());
   const MinimalSolver minimal = [&](const MinimalSample& sample, Eigen::Isometry3d* cur_from_prev) {
@@ -149,11 +142,11 @@ PoseSolverResult CeresRansac::Solve(const StereoRig& rig, const Correspondences&
     return true;
   };
   RansacOutcome ransac = RunRansac(rig, correspondences, settings, prior_cur_from_prev, minimal);
+  SolverDiagnostics diagnostics;
+  diagnostics.hypotheses = ransac.hypotheses;
   if (ransac.failure != SolverFailure::kNone) {
-    PoseSolverResult failed = MakeFailure(ransac.failure, ransac.reason, correspondences.size());
-    failed.diagnostics.hypotheses = ransac.hypotheses;
-    failed.diagnostics.ms = ElapsedMs(start);
-    return failed;
+    diagnostics.ms = ElapsedMs(start);
+    return MakeFailure(ransac.failure, ransac.reason, correspondences.size(), diagnostics);
   }
 
   Eigen::Isometry3d cur_from_prev = ransac.cur_from_prev;
@@ -173,29 +166,19 @@ PoseSolverResult CeresRansac::Solve(const StereoRig& rig, const Correspondences&
 
   const CeresRefinement refinement = RefineWithCeres(rig, correspondences, inliers, options_, &cur_from_prev);
   if (!refinement.usable) {
-    PoseSolverResult failed =
-        MakeFailure(SolverFailure::kNoConvergence,
-                    "Ceres refinement on " + std::to_string(inliers.size()) + " inliers gave no usable solution",
-                    correspondences.size());
-    failed.diagnostics.hypotheses = ransac.hypotheses;
-    failed.diagnostics.iterations = refinement.iterations;
-    failed.diagnostics.ms = ElapsedMs(start);
-    return failed;
+    diagnostics.iterations = refinement.iterations;
+    diagnostics.ms = ElapsedMs(start);
+    return MakeFailure(SolverFailure::kNoConvergence,
+                       "Ceres refinement on " + std::to_string(inliers.size()) + " inliers gave no usable solution",
+                       correspondences.size(), diagnostics);
   }
   // The mask is Definition 1 under the returned pose.
   inliers = FindInliers(rig, correspondences, ransac.usable, cur_from_prev, options_.inlier_threshold_px2);
 
-  PoseSolverResult result;
-  result.success = true;
-  result.cur_from_prev = cur_from_prev;
-  result.inliers.assign(correspondences.size(), false);
-  for (int i : inliers) result.inliers[i] = true;
-  result.diagnostics.hypotheses = ransac.hypotheses;
-  result.diagnostics.iterations = refinement.iterations;
-  result.diagnostics.final_cost = refinement.final_cost;
-  result.diagnostics.inliers = static_cast<int>(inliers.size());
-  result.diagnostics.ms = ElapsedMs(start);
-  return result;
+  diagnostics.iterations = refinement.iterations;
+  diagnostics.final_cost = refinement.final_cost;
+  diagnostics.ms = ElapsedMs(start);
+  return MakeSuccess(cur_from_prev, inliers, correspondences.size(), diagnostics);
 }
 
 }  // namespace cforb

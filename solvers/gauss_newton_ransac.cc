@@ -83,14 +83,7 @@ PoseSolverResult GaussNewtonRansac::Solve(const StereoRig& rig, const Correspond
                                           const std::optional<Eigen::Isometry3d>& prior_cur_from_prev) {
   const auto start = std::chrono::steady_clock::now();
   CheckRig(rig);
-  RansacSettings settings;
-  settings.max_iterations = options_.ransac_iterations;
-  settings.confidence = options_.confidence;
-  settings.inlier_threshold_px2 = options_.inlier_threshold_px2;
-  settings.min_inliers = options_.min_inliers;
-  settings.min_depth_m = options_.min_depth_m;
-  settings.max_depth_m = options_.max_depth_m;
-  settings.seed = options_.seed;
+  const RansacSettings settings = RansacSettingsOf(options_);
 
   // libviso2 starts every minimal solve from zero motion; a prior is a better start when there is one.
   const Eigen::Isometry3d start_pose = prior_cur_from_prev.value_or(Eigen::Isometry3d::Identity());
@@ -101,11 +94,11 @@ PoseSolverResult GaussNewtonRansac::Solve(const StereoRig& rig, const Correspond
         .converged;
   };
   RansacOutcome ransac = RunRansac(rig, correspondences, settings, prior_cur_from_prev, minimal);
+  SolverDiagnostics diagnostics;
+  diagnostics.hypotheses = ransac.hypotheses;
   if (ransac.failure != SolverFailure::kNone) {
-    PoseSolverResult failed = MakeFailure(ransac.failure, ransac.reason, correspondences.size());
-    failed.diagnostics.hypotheses = ransac.hypotheses;
-    failed.diagnostics.ms = ElapsedMs(start);
-    return failed;
+    diagnostics.ms = ElapsedMs(start);
+    return MakeFailure(ransac.failure, ransac.reason, correspondences.size(), diagnostics);
   }
 
   Eigen::Isometry3d cur_from_prev = ransac.cur_from_prev;
@@ -121,28 +114,18 @@ PoseSolverResult GaussNewtonRansac::Solve(const StereoRig& rig, const Correspond
     inliers = std::move(reselected);
   }
   if (!summary.converged || !IsFinite(cur_from_prev)) {
-    PoseSolverResult failed =
-        MakeFailure(SolverFailure::kNoConvergence,
-                    "Gauss-Newton on " + std::to_string(inliers.size()) + " inliers did not converge in " +
-                        std::to_string(options_.refine_max_iterations) + " iterations",
-                    correspondences.size());
-    failed.diagnostics.hypotheses = ransac.hypotheses;
-    failed.diagnostics.iterations = summary.iterations;
-    failed.diagnostics.ms = ElapsedMs(start);
-    return failed;
+    diagnostics.iterations = summary.iterations;
+    diagnostics.ms = ElapsedMs(start);
+    return MakeFailure(SolverFailure::kNoConvergence,
+                       "Gauss-Newton on " + std::to_string(inliers.size()) + " inliers did not converge in " +
+                           std::to_string(options_.refine_max_iterations) + " iterations",
+                       correspondences.size(), diagnostics);
   }
 
-  PoseSolverResult result;
-  result.success = true;
-  result.cur_from_prev = cur_from_prev;
-  result.inliers.assign(correspondences.size(), false);
-  for (int i : inliers) result.inliers[i] = true;
-  result.diagnostics.hypotheses = ransac.hypotheses;
-  result.diagnostics.iterations = summary.iterations;
-  result.diagnostics.final_cost = summary.cost;
-  result.diagnostics.inliers = static_cast<int>(inliers.size());
-  result.diagnostics.ms = ElapsedMs(start);
-  return result;
+  diagnostics.iterations = summary.iterations;
+  diagnostics.final_cost = summary.cost;
+  diagnostics.ms = ElapsedMs(start);
+  return MakeSuccess(cur_from_prev, inliers, correspondences.size(), diagnostics);
 }
 
 }  // namespace cforb

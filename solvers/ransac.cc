@@ -163,13 +163,27 @@ RansacOutcome RunRansac(const StereoRig& rig, const Correspondences& corresponde
   return outcome;
 }
 
-PoseSolverResult MakeFailure(SolverFailure failure, const std::string& details, size_t num_correspondences) {
+PoseSolverResult MakeFailure(SolverFailure failure, const std::string& details, size_t num_correspondences,
+                             const SolverDiagnostics& diagnostics) {
   PoseSolverResult result;
   result.success = false;
   result.failure = failure;
   result.failure_reason = std::string(SolverFailureName(failure)) + ": " + details;
   result.cur_from_prev = Eigen::Isometry3d::Identity();
   result.inliers.assign(num_correspondences, false);
+  result.diagnostics = diagnostics;
+  return result;
+}
+
+PoseSolverResult MakeSuccess(const Eigen::Isometry3d& cur_from_prev, const std::vector<int>& inliers,
+                             size_t num_correspondences, SolverDiagnostics diagnostics) {
+  PoseSolverResult result;
+  result.success = true;
+  result.cur_from_prev = cur_from_prev;
+  result.inliers.assign(num_correspondences, false);
+  for (int i : inliers) result.inliers[i] = true;
+  diagnostics.inliers = static_cast<int>(inliers.size());
+  result.diagnostics = diagnostics;
   return result;
 }
 

@@ -47,8 +47,27 @@ std::vector<int> FindInliers(const StereoRig& rig, const Correspondences& corres
                              const std::vector<int>& candidates, const Eigen::Isometry3d& cur_from_prev,
                              double inlier_threshold_px2);
 
-// A failed result: identity pose, all-false mask, the reason "<failure name>: <details>".
-PoseSolverResult MakeFailure(SolverFailure failure, const std::string& details, size_t num_correspondences);
+// Both solvers' options carry the same RANSAC fields under the same names.
+template <typename SolverOptions>
+RansacSettings RansacSettingsOf(const SolverOptions& options) {
+  RansacSettings settings;
+  settings.max_iterations = options.ransac_iterations;
+  settings.confidence = options.confidence;
+  settings.inlier_threshold_px2 = options.inlier_threshold_px2;
+  settings.min_inliers = options.min_inliers;
+  settings.min_depth_m = options.min_depth_m;
+  settings.max_depth_m = options.max_depth_m;
+  settings.seed = options.seed;
+  return settings;
+}
+
+// A failed result: identity pose, all-false mask, the reason "<failure name>: <details>", the given diagnostics.
+PoseSolverResult MakeFailure(SolverFailure failure, const std::string& details, size_t num_correspondences,
+                             const SolverDiagnostics& diagnostics = {});
+// A successful result: the pose, the mask of `inliers` (indices into the input), the diagnostics with their
+// inlier count filled in.
+PoseSolverResult MakeSuccess(const Eigen::Isometry3d& cur_from_prev, const std::vector<int>& inliers,
+                             size_t num_correspondences, SolverDiagnostics diagnostics);
 
 // Throws std::invalid_argument unless the rig is valid.
 void CheckRig(const StereoRig& rig);

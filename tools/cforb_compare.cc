@@ -21,6 +21,7 @@
 #include "cforb/io/error.h"
 #include "cforb/io/trajectory_io.h"
 #include "tools/tool_common.h"
+#include "tools/tool_main.h"
 
 DEFINE_string(configs, "", "comma-separated cforb_run flagfiles, each applied on top of the command-line flags");
 DEFINE_bool(figure2, false,
@@ -223,20 +224,10 @@ int Run(const char* argv0) {
 }  // namespace cforb::tools
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage(
-      "runs several cforb_run configurations on the same sequences.\n"
-      "  cforb_compare --flagfile=configs/kitti.flags --configs=configs/gn.flags,configs/ceres.flags --figure2");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
-  FLAGS_logtostderr = true;
-  google::InitGoogleLogging(argv[0]);
-  if (argc > 1) {
-    std::fprintf(stderr, "error: unexpected argument '%s' (flags are --name=value)\n", argv[1]);
-    return 1;
-  }
-  try {
-    return cforb::tools::Run(argv[0]);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  const char* program = argv[0];
+  return cforb::tools::ToolMain(argc, argv,
+                                "runs several cforb_run configurations on the same sequences.\n"
+                                "  cforb_compare --flagfile=configs/kitti.flags "
+                                "--configs=configs/gn.flags,configs/ceres.flags --figure2",
+                                [program] { return cforb::tools::Run(program); });
 }

@@ -14,6 +14,7 @@
 #include "cforb/eval/plots.h"
 #include "cforb/eval/report.h"
 #include "cforb/io/error.h"
+#include "tools/tool_main.h"
 
 DEFINE_string(gt, "", "ground-truth trajectory, KITTI rows (one pair mode)");
 DEFINE_string(est, "", "estimated trajectory, KITTI rows (one pair mode)");
@@ -93,18 +94,7 @@ int Run() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage("cforb_eval --gt=GT.txt --est=EST.txt | --gt_dir=DIR --est_dir=DIR --sequences=00,06");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
-  if (argc > 1) {
-    std::fprintf(stderr, "error: unexpected argument '%s'\n", argv[1]);
-    return 1;
-  }
-  try {
-    return Run();
-  } catch (const cforb::InputError& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-  }
-  return 1;
+  return cforb::tools::ToolMain(argc, argv,
+                                "cforb_eval --gt=GT.txt --est=EST.txt | --gt_dir=DIR --est_dir=DIR --sequences=00,06",
+                                [] { return Run(); });
 }

@@ -15,6 +15,7 @@
 
 #include "cforb/io/error.h"
 #include "tools/tool_common.h"
+#include "tools/tool_main.h"
 
 namespace cforb::tools {
 namespace {
@@ -97,21 +98,10 @@ int Run() {
 }  // namespace cforb::tools
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage(
-      "stereo visual odometry over dataset sequences.\n"
-      "  cforb_run                                  synthetic street default (rendered once, then cached)\n"
-      "  cforb_run --flagfile=configs/kitti.flags   KITTI 06 from ../shared/data");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
-  FLAGS_logtostderr = true;
-  google::InitGoogleLogging(argv[0]);
-  if (argc > 1) {
-    std::fprintf(stderr, "error: unexpected argument '%s' (flags are --name=value)\n", argv[1]);
-    return 1;
-  }
-  try {
-    return cforb::tools::Run();
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
+  return cforb::tools::ToolMain(argc, argv,
+                                "stereo visual odometry over dataset sequences.\n"
+                                "  cforb_run                                  synthetic street default (rendered "
+                                "once, then cached)\n"
+                                "  cforb_run --flagfile=configs/kitti.flags   KITTI 06 from ../shared/data",
+                                [] { return cforb::tools::Run(); });
 }

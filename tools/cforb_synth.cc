@@ -14,6 +14,7 @@
 
 #include "cforb/io/error.h"
 #include "cforb/synth/synthetic_world.h"
+#include "tools/tool_main.h"
 
 DEFINE_string(preset, "street", "street (KITTI 00 intrinsics, 1241x376) or indoor (Tsukuba-like, 640x480)");
 DEFINE_int32(frames, 200, "number of stereo frames (10 Hz)");
@@ -71,35 +72,33 @@ cforb::SynthOptions OptionsFromFlags() {
   return options;
 }
 
+int Run() {
+  if (FLAGS_out.empty()) throw std::invalid_argument("--out is required");
+  if (FLAGS_layout != "kitti" && FLAGS_layout != "tsukuba") {
+    throw std::invalid_argument("--layout must be kitti or tsukuba, got '" + FLAGS_layout + "'");
+  }
+  const cforb::SynthOptions options = OptionsFromFlags();
+  // Fail on an unwritable output before spending seconds on building the world.
+  std::error_code ec;
+  std::filesystem::create_directories(FLAGS_out, ec);
+  if (ec || !std::filesystem::is_directory(FLAGS_out)) {
+    cforb::ThrowInputError(FLAGS_out, 0, "cannot create output folder" + (ec ? ": " + ec.message() : ""));
+  }
+  const cforb::SyntheticWorld world(options);
+  if (FLAGS_layout == "kitti") {
+    cforb::WriteKittiLayout(world, FLAGS_out, FLAGS_sequence);
+  } else {
+    cforb::WriteTsukubaLayout(world, FLAGS_out, FLAGS_illumination);
+  }
+  std::printf("wrote %d %s frames (%s layout) to %s\n", world.NumFrames(), FLAGS_preset.c_str(),
+              FLAGS_layout.c_str(), FLAGS_out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage("cforb_synth --out=ROOT [--preset=street|indoor] [--layout=kitti|tsukuba] ...");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
-  try {
-    if (argc > 1) throw std::invalid_argument(std::string("unexpected argument '") + argv[1] + "'");
-    if (FLAGS_out.empty()) throw std::invalid_argument("--out is required");
-    if (FLAGS_layout != "kitti" && FLAGS_layout != "tsukuba") {
-      throw std::invalid_argument("--layout must be kitti or tsukuba, got '" + FLAGS_layout + "'");
-    }
-    const cforb::SynthOptions options = OptionsFromFlags();
-    // Fail on an unwritable output before spending seconds on building the world.
-    std::error_code ec;
-    std::filesystem::create_directories(FLAGS_out, ec);
-    if (ec || !std::filesystem::is_directory(FLAGS_out)) {
-      cforb::ThrowInputError(FLAGS_out, 0, "cannot create output folder" + (ec ? ": " + ec.message() : ""));
-    }
-    const cforb::SyntheticWorld world(options);
-    if (FLAGS_layout == "kitti") {
-      cforb::WriteKittiLayout(world, FLAGS_out, FLAGS_sequence);
-    } else {
-      cforb::WriteTsukubaLayout(world, FLAGS_out, FLAGS_illumination);
-    }
-    std::printf("wrote %d %s frames (%s layout) to %s\n", world.NumFrames(), FLAGS_preset.c_str(),
-                FLAGS_layout.c_str(), FLAGS_out.c_str());
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "error: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  return cforb::tools::ToolMain(argc, argv,
+                                "cforb_synth --out=ROOT [--preset=street|indoor] [--layout=kitti|tsukuba] ...",
+                                [] { return Run(); });
 }
