@@ -24,6 +24,10 @@ endif()
 if(CFORB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen turns its glibc "malloc is already aligned" shortcut off under ASan and switches to its own aligned
+  # allocator, while Debian's libceres keeps the shortcut: an Eigen object allocated inside libceres and freed in
+  # our code (ceres::GradientChecker's results) then reads outside its block. Keep both sides on plain malloc.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
