@@ -17,13 +17,7 @@
 namespace cforb {
 namespace {
 
-void Require(bool condition, const std::string& what) {
-  if (!condition) throw std::invalid_argument("CeresRansacOptions: " + what);
-}
-
-double ElapsedMs(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
+void Require(bool condition, const std::string& what) { RequireOption(condition, "CeresRansacOptions", what); }
 
 bool ClosedFormHypothesis(const StereoRig& rig, const Correspondences& correspondences, const MinimalSample& sample,
                           Eigen::Isometry3d* cur_from_prev) {
@@ -106,14 +100,10 @@ CeresRefinement RefineWithCeres(const StereoRig& rig, const Correspondences& cor
 }  // namespace
 
 void CeresRansacOptions::Check() const {
-  Require(ransac_iterations >= 1, "ransac_iterations must be >= 1");
-  Require(confidence > 0.0 && confidence <= 1.0, "confidence must be in (0, 1]");
-  Require(inlier_threshold_px2 > 0.0, "inlier_threshold_px2 must be > 0");
-  Require(min_inliers >= 3, "min_inliers must be >= 3");
+  CheckRansacFields(*this, "CeresRansacOptions");
   Require(minimal_gn_iterations >= 0, "minimal_gn_iterations must be >= 0");
   Require(huber_delta_px > 0.0, "huber_delta_px must be > 0");
   Require(solver_iterations >= 1, "solver_iterations must be >= 1");
-  Require(min_depth_m >= 0.0 && max_depth_m > min_depth_m, "need 0 <= min_depth_m < max_depth_m");
 }
 
 CeresRansac::CeresRansac(const CeresRansacOptions& options) : options_(options) { options_.Check(); }

@@ -11,13 +11,7 @@
 namespace cforb {
 namespace {
 
-void Require(bool condition, const std::string& what) {
-  if (!condition) throw std::invalid_argument("GaussNewtonRansacOptions: " + what);
-}
-
-double ElapsedMs(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
+void Require(bool condition, const std::string& what) { RequireOption(condition, "GaussNewtonRansacOptions", what); }
 
 // 0.5 * sum |r|^2 over the points in front; also the normal equations when asked.
 int Linearize(const StereoRig& rig, const Correspondences& correspondences, const std::vector<int>& indices,
@@ -46,14 +40,10 @@ int Linearize(const StereoRig& rig, const Correspondences& correspondences, cons
 }  // namespace
 
 void GaussNewtonRansacOptions::Check() const {
-  Require(ransac_iterations >= 1, "ransac_iterations must be >= 1");
-  Require(confidence > 0.0 && confidence <= 1.0, "confidence must be in (0, 1]");
-  Require(inlier_threshold_px2 > 0.0, "inlier_threshold_px2 must be > 0");
-  Require(min_inliers >= 3, "min_inliers must be >= 3");
+  CheckRansacFields(*this, "GaussNewtonRansacOptions");
   Require(minimal_max_iterations >= 1 && refine_max_iterations >= 1, "GN iteration limits must be >= 1");
   Require(minimal_step_tolerance > 0.0 && refine_step_tolerance > 0.0, "step tolerances must be > 0");
   Require(reselect_rounds >= 0, "reselect_rounds must be >= 0");
-  Require(min_depth_m >= 0.0 && max_depth_m > min_depth_m, "need 0 <= min_depth_m < max_depth_m");
 }
 
 GaussNewtonSummary GaussNewtonRefine(const StereoRig& rig, const Correspondences& correspondences,

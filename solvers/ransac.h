@@ -4,9 +4,11 @@
 // The minimal solver (how a hypothesis is made from 3 points) is what differs between the solvers.
 #include <Eigen/Geometry>
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -47,7 +49,26 @@ std::vector<int> FindInliers(const StereoRig& rig, const Correspondences& corres
                              const std::vector<int>& candidates, const Eigen::Isometry3d& cur_from_prev,
                              double inlier_threshold_px2);
 
-// Both solvers' options carry the same RANSAC fields under the same names.
+// Throws std::invalid_argument("<owner>: <what>") unless `condition` holds: the options structs' Check().
+inline void RequireOption(bool condition, const char* owner, const std::string& what) {
+  if (!condition) throw std::invalid_argument(std::string(owner) + ": " + what);
+}
+
+// Both solvers' options carry the same RANSAC fields under the same names; this checks those.
+template <typename SolverOptions>
+void CheckRansacFields(const SolverOptions& o, const char* owner) {
+  RequireOption(o.ransac_iterations >= 1, owner, "ransac_iterations must be >= 1");
+  RequireOption(o.confidence > 0.0 && o.confidence <= 1.0, owner, "confidence must be in (0, 1]");
+  RequireOption(o.inlier_threshold_px2 > 0.0, owner, "inlier_threshold_px2 must be > 0");
+  RequireOption(o.min_inliers >= 3, owner, "min_inliers must be >= 3");
+  RequireOption(o.min_depth_m >= 0.0 && o.max_depth_m > o.min_depth_m, owner,
+                "need 0 <= min_depth_m < max_depth_m");
+}
+
+inline double ElapsedMs(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
 template <typename SolverOptions>
 RansacSettings RansacSettingsOf(const SolverOptions& options) {
   RansacSettings settings;
