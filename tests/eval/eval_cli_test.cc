@@ -12,10 +12,13 @@
 #include <gtest/gtest.h>
 
 #include "cforb/io/trajectory_io.h"
+#include "tests/eval/straight_line.h"
 #include "tests/testing/test_data.h"
 
 namespace cforb {
 namespace {
+
+using ::cforb::testing::StraightLine;
 
 struct Output {
   int exit_code = -1;
@@ -43,22 +46,12 @@ Output RunEval(const std::string& args) {
   return output;
 }
 
-Trajectory Line(int n, double step_m) {
-  Trajectory poses;
-  for (int i = 0; i < n; ++i) {
-    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-    pose.translation().z() = step_m * i;
-    poses.push_back(pose);
-  }
-  return poses;
-}
-
 class EvalCli : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = testing::MakeTempDir("eval_cli");
-    WriteKittiTrajectory(dir_ + "/gt.txt", Line(31, 1.0));
-    WriteKittiTrajectory(dir_ + "/est.txt", Line(31, 2.0));
+    WriteKittiTrajectory(dir_ + "/gt.txt", StraightLine(31, 1.0));
+    WriteKittiTrajectory(dir_ + "/est.txt", StraightLine(31, 2.0));
   }
   std::string Pair() const { return "--gt=" + dir_ + "/gt.txt --est=" + dir_ + "/est.txt --lengths=5,10 --step=1"; }
   std::string dir_;
@@ -82,10 +75,10 @@ TEST_F(EvalCli, TableAndJson) {
 TEST_F(EvalCli, FolderModePoolsSequences) {
   std::filesystem::create_directories(dir_ + "/gt");
   std::filesystem::create_directories(dir_ + "/est");
-  WriteKittiTrajectory(dir_ + "/gt/00.txt", Line(31, 1.0));
-  WriteKittiTrajectory(dir_ + "/est/00.txt", Line(31, 2.0));
-  WriteKittiTrajectory(dir_ + "/gt/06.txt", Line(31, 1.0));
-  WriteKittiTrajectory(dir_ + "/est/06.txt", Line(31, 1.0));
+  WriteKittiTrajectory(dir_ + "/gt/00.txt", StraightLine(31, 1.0));
+  WriteKittiTrajectory(dir_ + "/est/00.txt", StraightLine(31, 2.0));
+  WriteKittiTrajectory(dir_ + "/gt/06.txt", StraightLine(31, 1.0));
+  WriteKittiTrajectory(dir_ + "/est/06.txt", StraightLine(31, 1.0));
   const Output json = RunEval("--gt_dir=" + dir_ + "/gt --est_dir=" + dir_ + "/est --sequences=00,06 --lengths=5,10 "
                               "--step=1 --json");
   EXPECT_EQ(json.exit_code, 0) << json.err;
@@ -133,7 +126,7 @@ TEST_F(EvalCli, BadInputIsOneErrorLine) {
   const Output unknown = RunEval("--solver=foo");
   EXPECT_EQ(unknown.exit_code, 1);
   EXPECT_EQ(unknown.err, "ERROR: unknown command line flag 'solver'\n");
-  WriteKittiTrajectory(dir_ + "/short.txt", Line(30, 1.0));
+  WriteKittiTrajectory(dir_ + "/short.txt", StraightLine(30, 1.0));
   const Output mismatch = RunEval("--gt=" + dir_ + "/gt.txt --est=" + dir_ + "/short.txt");
   EXPECT_EQ(mismatch.exit_code, 1);
   EXPECT_EQ(mismatch.err,

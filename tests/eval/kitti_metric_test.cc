@@ -12,22 +12,15 @@
 #include "cforb/eval/plots.h"
 #include "cforb/eval/report.h"
 #include "cforb/io/error.h"
+#include "tests/eval/straight_line.h"
 #include "tests/testing/test_data.h"
 
 namespace cforb {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / M_PI;
+using ::cforb::testing::StraightLine;
 
-Trajectory StraightLine(int n, double step_m) {
-  Trajectory poses;
-  for (int i = 0; i < n; ++i) {
-    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-    pose.translation().z() = step_m * i;
-    poses.push_back(pose);
-  }
-  return poses;
-}
+constexpr double kRadToDeg = 180.0 / M_PI;
 
 KittiMetricOptions ShortOptions(int step) {
   KittiMetricOptions options;
