@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "solvers/ceres_ransac.h"
+#include "solvers/disparity_offset.h"
 #include "solvers/gauss_newton_ransac.h"
 #include "solvers/sliding_window_ba.h"
 #include "tests/solvers/synthetic_stereo.h"
@@ -89,10 +90,33 @@ void BM_SlidingWindowBA(benchmark::State& state) {
   state.counters["residuals"] = benchmark::Counter(residuals, benchmark::Counter::kAvgIterations);
 }
 
+// The per-frame self-calibration of the disparity offset (solvers/disparity_offset.h) on the solver's inliers,
+// started from the true pose as it is from the solver's.
+void BM_DisparityOffset(benchmark::State& state) {
+  std::vector<testing::SyntheticProblem> problems;
+  for (int seed = 1; seed <= kProblems; ++seed) {
+    testing::SyntheticOptions options;
+    options.num_points = static_cast<int>(state.range(0));
+    options.outlier_ratio = 0.0;
+    options.seed = seed;
+    problems.push_back(testing::MakeSyntheticProblem(options));
+  }
+  const DisparityOffsetOptions options;
+  int k = 0, invalid = 0;
+  for (auto _ : state) {
+    const testing::SyntheticProblem& p = problems[k++ % kProblems];
+    const DisparityOffsetEstimate estimate = EstimateDisparityOffset(p.rig, p.correspondences, {}, p.cur_from_prev, options);
+    invalid += !estimate.valid;
+    benchmark::DoNotOptimize(estimate);
+  }
+  state.counters["invalid"] = invalid;
+}
+
 BENCHMARK(BM_GaussNewtonRansac)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CeresRansac)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CeresRansacRefinePoints)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SlidingWindowBA)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DisparityOffset)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace cforb

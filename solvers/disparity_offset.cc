@@ -1,16 +1,14 @@
 #include "solvers/disparity_offset.h"
 
-#include <ceres/ceres.h>
-
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 
-#include <array>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "solvers/stereo_geometry.h"
-#include "solvers/stereo_reprojection_cost.h"
 
 namespace cforb {
 namespace {
@@ -19,51 +17,56 @@ void Require(bool condition, const std::string& what) {
   if (!condition) throw std::invalid_argument("DisparityOffsetOptions: " + what);
 }
 
-// Stereo reprojection of a point triangulated from its previous left observation and disparity, both corrected by
-// the offset parameter; 4 residuals (u_l, v_l, u_r, v_r) in pixels, predicted minus observed.
-class OffsetReprojectionCost {
- public:
-  OffsetReprojectionCost(const StereoRig& rig, const StereoCorrespondence& c)
-      : rig_(rig),
-        left_in_prev_(c.left_in_prev),
-        disparity_in_prev_(c.left_in_prev.x() - c.right_in_prev.x()),
-        left_in_cur_(c.left_in_cur),
-        right_in_cur_(c.right_in_cur) {}
+using Matrix7d = Eigen::Matrix<double, 7, 7>;
+using Vector7d = Eigen::Matrix<double, 7, 1>;
 
-  template <typename T>
-  bool operator()(const T* cur_from_prev, const T* offset, T* residuals) const {
-    const T disparity = T(disparity_in_prev_) + offset[0];
-    if (!(disparity > T(0.0))) return false;
-    const T z = T(rig_.f * rig_.baseline) / disparity;
-    const Eigen::Matrix<T, 3, 1> point_in_prev((T(left_in_prev_.x()) - T(rig_.cu)) * z / T(rig_.f),
-                                               (T(left_in_prev_.y()) - T(rig_.cv)) * z / T(rig_.f), z);
-    const Eigen::Map<const Eigen::Quaternion<T>> rotation(cur_from_prev);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> translation(cur_from_prev + 4);
-    const Eigen::Matrix<T, 3, 1> in_cur = rotation * point_in_prev + translation;
-    if (!(in_cur[2] > T(0.0))) return false;
-    const T point_in_cur[3] = {in_cur[0], in_cur[1], in_cur[2]};
-    T uv_left[2], uv_right[2];
-    ProjectStereo(rig_, point_in_cur, uv_left, uv_right);
-    residuals[0] = uv_left[0] - T(left_in_cur_.x());
-    residuals[1] = uv_left[1] - T(left_in_cur_.y());
+// One correspondence's point as triangulated with the offset added to its previous disparity (nullopt when that
+// disparity is not positive), and d point / d offset.
+bool PointWithOffset(const StereoRig& rig, const StereoCorrespondence& c, double offset, Eigen::Vector3d* point,
+                     Eigen::Vector3d* d_point_d_offset) {
+  const double disparity = c.left_in_prev.x() - c.right_in_prev.x() + offset;
+  if (!(disparity > 0.0)) return false;
+  const double z = rig.f * rig.baseline / disparity;
+  *point = Eigen::Vector3d((c.left_in_prev.x() - rig.cu) * z / rig.f, (c.left_in_prev.y() - rig.cv) * z / rig.f, z);
+  *d_point_d_offset = -*point / disparity;  // z = f b / d: dz/dd = -z / d, and x, y scale with z
+  return true;
+}
+
+// The Huber-weighted normal equations of the 7-parameter problem (pose increment [omega, v] of
+// StereoResidual, then the offset) at (cur_from_prev, offset). Each correspondence is one block of 4 residuals
+// (u_l, v_l, u_r, v_r) under one Huber weight (iteratively reweighted least squares); returns the robust cost.
+double NormalEquations(const StereoRig& rig, const Correspondences& correspondences, const std::vector<bool>& use,
+                       const Eigen::Isometry3d& cur_from_prev, double offset, double huber_delta, Matrix7d* h,
+                       Vector7d* g, int* used) {
+  h->setZero();
+  g->setZero();
+  *used = 0;
+  double cost = 0.0;
+  Eigen::Matrix<double, 4, 7> jacobian;
+  for (size_t i = 0; i < correspondences.size(); ++i) {
+    if (!use[i]) continue;
+    StereoCorrespondence c = correspondences[i];
+    Eigen::Vector3d d_point_d_offset;
+    if (!PointWithOffset(rig, c, offset, &c.point_in_prev, &d_point_d_offset)) continue;
+    Vector4d r;
+    Matrix46d d_r_d_pose;
+    if (!StereoResidual(rig, cur_from_prev, c, &r, &d_r_d_pose)) continue;
     // The measured right u is the true one shifted right by the offset (disparity = true - offset).
-    residuals[2] = uv_right[0] + offset[0] - T(right_in_cur_.x());
-    residuals[3] = uv_right[1] - T(right_in_cur_.y());
-    return true;
+    r[2] += offset;
+    jacobian.leftCols<6>() = d_r_d_pose;
+    // d r / d point_in_cur is the translation part of the pose Jacobian.
+    jacobian.col(6) = d_r_d_pose.rightCols<3>() * (cur_from_prev.linear() * d_point_d_offset);
+    jacobian(2, 6) += 1.0;
+    const double squared = r.squaredNorm();
+    const double limit = huber_delta * huber_delta;
+    const double weight = squared <= limit ? 1.0 : huber_delta / std::sqrt(squared);
+    cost += squared <= limit ? squared : 2.0 * huber_delta * std::sqrt(squared) - limit;
+    h->noalias() += weight * jacobian.transpose() * jacobian;
+    g->noalias() += weight * jacobian.transpose() * r;
+    ++*used;
   }
-
-  static ceres::CostFunction* Create(const StereoRig& rig, const StereoCorrespondence& c) {
-    return new ceres::AutoDiffCostFunction<OffsetReprojectionCost, 4, StereoReprojectionCost::kPoseSize, 1>(
-        new OffsetReprojectionCost(rig, c));
-  }
-
- private:
-  StereoRig rig_;
-  Eigen::Vector2d left_in_prev_;
-  double disparity_in_prev_;
-  Eigen::Vector2d left_in_cur_;
-  Eigen::Vector2d right_in_cur_;
-};
+  return cost;
+}
 
 }  // namespace
 
@@ -77,56 +80,58 @@ void DisparityOffsetOptions::Check() const {
   Require(max_iterations >= 1, "max_iterations must be >= 1");
 }
 
+// Written out rather than handed to Ceres: 7 parameters of a few hundred points, where a ceres::Problem with
+// autodiff built every frame took 3x as long (bench/solvers_bench BM_DisparityOffset, docs/results.md).
 DisparityOffsetEstimate EstimateDisparityOffset(const StereoRig& rig, const Correspondences& correspondences,
                                                 const std::vector<bool>& inliers,
                                                 const Eigen::Isometry3d& cur_from_prev,
                                                 const DisparityOffsetOptions& options) {
   DisparityOffsetEstimate estimate;
-  std::array<double, 7> pose = PoseToParameters(cur_from_prev);
-  double offset = 0.0;
-  ceres::HuberLoss huber(options.huber_delta_px);
-  PoseManifold pose_manifold;
-  ceres::Problem problem(BorrowedLossAndManifold());
-  int used = 0;
+  std::vector<bool> use(correspondences.size());
   for (size_t i = 0; i < correspondences.size(); ++i) {
-    if (!inliers.empty() && (i >= inliers.size() || !inliers[i])) continue;
     const StereoCorrespondence& c = correspondences[i];
-    if (!(c.left_in_prev.x() - c.right_in_prev.x() > 0.0) || !c.left_in_prev.allFinite()) continue;
-    problem.AddResidualBlock(OffsetReprojectionCost::Create(rig, c), &huber, pose.data(), &offset);
-    ++used;
+    use[i] = (inliers.empty() || (i < inliers.size() && inliers[i])) && c.left_in_prev.allFinite() &&
+             c.left_in_prev.x() - c.right_in_prev.x() > 0.0;
   }
+  Eigen::Isometry3d pose = cur_from_prev;
+  double offset = 0.0;
+  Matrix7d h;
+  Vector7d g;
+  int used = 0;
+  double cost = NormalEquations(rig, correspondences, use, pose, offset, options.huber_delta_px, &h, &g, &used);
   if (used < options.min_inliers) return estimate;
-  problem.SetManifold(pose.data(), &pose_manifold);
-  ceres::Solver::Options solver_options;
-  solver_options.linear_solver_type = ceres::DENSE_QR;
-  solver_options.num_threads = 1;
-  solver_options.max_num_iterations = options.max_iterations;
-  solver_options.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &problem, &summary);
-  if (!summary.IsSolutionUsable() || !std::isfinite(offset) || std::abs(offset) > options.max_abs_px) return estimate;
+  // Levenberg-Marquardt (damping as Ceres's: lambda * diag(H), the diagonal floored at 1e-6), because the offset
+  // has no information at all while the pose is still far from the motion (no parallax at the identity).
+  double lambda = 1e-4;
+  for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
+    Matrix7d damped = h;
+    damped.diagonal() += lambda * h.diagonal().cwiseMax(1e-6);
+    const Vector7d step = -damped.ldlt().solve(g);
+    if (!step.allFinite()) break;
+    const Eigen::Isometry3d trial_pose = ApplyIncrement(step.head<6>(), pose);
+    const double trial_offset = offset + step[6];
+    Matrix7d trial_h;
+    Vector7d trial_g;
+    int trial_used = 0;
+    const double trial_cost = NormalEquations(rig, correspondences, use, trial_pose, trial_offset,
+                                              options.huber_delta_px, &trial_h, &trial_g, &trial_used);
+    if (trial_used < options.min_inliers || !(trial_cost <= cost)) {
+      lambda *= 10.0;
+      continue;
+    }
+    const double decrease = cost - trial_cost;
+    pose = trial_pose, offset = trial_offset, cost = trial_cost, h = trial_h, g = trial_g;
+    lambda = std::max(lambda / 3.0, 1e-12);
+    // Converged as Ceres's defaults judge it: relative cost decrease below 1e-6, or a step below 1e-8.
+    if (decrease <= 1e-6 * cost || step.norm() <= 1e-8) break;
+  }
+  if (!std::isfinite(offset) || std::abs(offset) > options.max_abs_px) return estimate;
 
-  // The offset's variance from the Gauss-Newton information J^T J at the solution (tangent space: 6 pose + 1),
-  // with the residuals' unit (pixel) noise. Cheaper than ceres::Covariance for a 7x7 problem.
-  ceres::CRSMatrix jacobian;
-  ceres::Problem::EvaluateOptions evaluate_options;
-  evaluate_options.apply_loss_function = true;
-  if (!problem.Evaluate(evaluate_options, nullptr, nullptr, nullptr, &jacobian) || jacobian.num_cols != 7) {
-    return estimate;
-  }
-  Eigen::Matrix<double, 7, 7> information = Eigen::Matrix<double, 7, 7>::Zero();
-  Eigen::Matrix<double, 7, 1> row;
-  for (int r = 0; r < jacobian.num_rows; ++r) {
-    row.setZero();
-    for (int k = jacobian.rows[r]; k < jacobian.rows[r + 1]; ++k) row[jacobian.cols[k]] = jacobian.values[k];
-    information.selfadjointView<Eigen::Lower>().rankUpdate(row);
-  }
-  information = information.selfadjointView<Eigen::Lower>();
-  const Eigen::FullPivLU<Eigen::Matrix<double, 7, 7>> lu(information);
-  // Rank deficient (no motion, no parallax): the offset is not observable in this frame.
+  // The offset's variance from the Gauss-Newton information J^T J (Huber-weighted) at the solution, with the
+  // residuals' unit (pixel) noise. Rank deficient (no motion, no parallax): not observable in this frame.
+  const Eigen::FullPivLU<Matrix7d> lu(h);
   if (!lu.isInvertible()) return estimate;
-  const int offset_column = problem.ParameterBlockTangentSize(pose.data()) == 6 ? 6 : -1;
-  const double variance = offset_column < 0 ? -1.0 : lu.inverse()(offset_column, offset_column);
+  const double variance = lu.inverse()(6, 6);
   if (!(variance > 0.0) || !std::isfinite(variance)) return estimate;
   estimate.valid = true;
   estimate.offset_px = offset;
