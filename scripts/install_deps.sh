@@ -5,7 +5,7 @@ set -euo pipefail
 PACKAGES=(
   cmake ninja-build g++ clang libclang-rt-14-dev pkg-config
   libopencv-dev libceres-dev libeigen3-dev libgoogle-glog-dev libgflags-dev
-  libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
+  libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox libyaml-cpp-dev
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
 )
 

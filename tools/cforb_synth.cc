@@ -13,6 +13,7 @@
 #include <gflags/gflags.h>
 
 #include "cforb/io/error.h"
+#include "cforb/synth/euroc_layout.h"
 #include "cforb/synth/synthetic_world.h"
 #include "tools/tool_main.h"
 
@@ -26,7 +27,10 @@ DEFINE_double(right_cu_offset, 0.0,
               "(a KITTI-like disparity offset, docs/bias.md)");
 DEFINE_int32(frame_step, 1, "frame i shows the 10 Hz motion sample i * frame_step (very fast motion)");
 DEFINE_string(out, "", "output root folder (created)");
-DEFINE_string(layout, "kitti", "kitti: ROOT/sequences/NN + ROOT/poses/NN.txt; tsukuba: ROOT/illumination/...");
+DEFINE_string(layout, "kitti",
+              "kitti: ROOT/sequences/NN + ROOT/poses/NN.txt; tsukuba: ROOT/illumination/...; euroc: ROOT/mav0/... "
+              "unrectified (distorted, slightly rotated cameras, docs/datasets.md); euroc_rectified: the same layout "
+              "with the rendered rectified images");
 DEFINE_string(sequence, "00", "KITTI sequence name");
 DEFINE_string(illumination, "daylight", "Tsukuba illumination folder name");
 DEFINE_string(black_frames, "", "frame ranges rendered black, BEGIN:END[,BEGIN:END...] (END exclusive)");
@@ -78,8 +82,10 @@ cforb::SynthOptions OptionsFromFlags() {
 
 int Run() {
   if (FLAGS_out.empty()) throw std::invalid_argument("--out is required");
-  if (FLAGS_layout != "kitti" && FLAGS_layout != "tsukuba") {
-    throw std::invalid_argument("--layout must be kitti or tsukuba, got '" + FLAGS_layout + "'");
+  if (FLAGS_layout != "kitti" && FLAGS_layout != "tsukuba" && FLAGS_layout != "euroc" &&
+      FLAGS_layout != "euroc_rectified") {
+    throw std::invalid_argument("--layout must be kitti, tsukuba, euroc or euroc_rectified, got '" + FLAGS_layout +
+                                "'");
   }
   const cforb::SynthOptions options = OptionsFromFlags();
   // Fail on an unwritable output before spending seconds on building the world.
@@ -91,8 +97,12 @@ int Run() {
   const cforb::SyntheticWorld world(options);
   if (FLAGS_layout == "kitti") {
     cforb::WriteKittiLayout(world, FLAGS_out, FLAGS_sequence);
-  } else {
+  } else if (FLAGS_layout == "tsukuba") {
     cforb::WriteTsukubaLayout(world, FLAGS_out, FLAGS_illumination);
+  } else {
+    cforb::EurocLayoutOptions euroc;
+    euroc.unrectified = FLAGS_layout == "euroc";
+    cforb::WriteEurocLayout(world, FLAGS_out, euroc);
   }
   std::printf("wrote %d %s frames (%s layout) to %s\n", world.NumFrames(), FLAGS_preset.c_str(),
               FLAGS_layout.c_str(), FLAGS_out.c_str());

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "cforb/io/error.h"
+#include "cforb/io/raw_datasets.h"
 #include "cforb/synth/synthetic_world.h"
 
 namespace fs = std::filesystem;
@@ -49,6 +50,21 @@ std::vector<std::unique_ptr<StereoSequence>> OpenSequences(const RunConfig& conf
   for (const std::string& name : config.sequences) {
     if (config.dataset == "kitti") {
       sequences.push_back(OpenKittiSequence(config.root, name, config.camera));
+    } else if (config.dataset == "euroc" || config.dataset == "folder") {
+      const std::string folder = name == "." ? config.root : (fs::path(config.root) / name).string();
+      RectificationOptions rectification;
+      rectification.alpha = config.rectify_alpha;
+      if (config.dataset == "euroc") {
+        EurocOptions options;
+        options.rectification = rectification;
+        sequences.push_back(OpenEurocSequence(folder, options));
+      } else {
+        StereoFolderOptions options;
+        options.calibration = config.calibration;
+        options.fps = config.folder_fps;
+        options.rectification = rectification;
+        sequences.push_back(OpenStereoFolder(folder, options));
+      }
     } else if (config.dataset == "tsukuba") {
       sequences.push_back(OpenTsukubaSequence(config.root, name, TsukubaOptions{config.tsukuba_fps}));
     } else {

@@ -120,19 +120,35 @@ std::vector<std::string> SplitList(const std::string& text) {
 RunConfig ConfigFromFlags() {
   RunConfig config;
   config.dataset = FLAGS_dataset;
-  if (config.dataset != "kitti" && config.dataset != "tsukuba" && config.dataset != "synthetic") {
-    throw FlagError("--dataset must be kitti, tsukuba or synthetic, got '" + FLAGS_dataset + "'");
+  if (config.dataset != "kitti" && config.dataset != "tsukuba" && config.dataset != "synthetic" &&
+      config.dataset != "euroc" && config.dataset != "folder") {
+    throw FlagError("--dataset must be kitti, tsukuba, synthetic, euroc or folder, got '" + FLAGS_dataset + "'");
   }
+  const bool raw_dataset = config.dataset == "euroc" || config.dataset == "folder";
   config.root = FLAGS_root;
   config.sequences = SplitList(FLAGS_sequences);
   if (config.sequences.empty()) {
     if (config.dataset == "kitti") throw FlagError("--sequences is required for --dataset=kitti (e.g. 06,01)");
-    config.sequences = {config.dataset == "tsukuba" ? "daylight" : "00"};
+    // euroc / folder without --sequences: --root is the sequence folder itself.
+    config.sequences = {raw_dataset ? "." : config.dataset == "tsukuba" ? "daylight" : "00"};
   }
   if (config.dataset == "kitti" && config.root.empty()) {
     throw FlagError("--root is required for --dataset=kitti (the folder holding sequences/ and poses/)");
   }
   if (config.dataset == "tsukuba" && config.root.empty()) throw FlagError("--root is required for --dataset=tsukuba");
+  if (raw_dataset && config.root.empty()) {
+    throw FlagError("--root is required for --dataset=" + config.dataset + " (the sequence folder, or the folder "
+                    "holding the --sequences folders)");
+  }
+  config.calibration = FLAGS_calibration;
+  if (!(FLAGS_folder_fps > 0.0) || !std::isfinite(FLAGS_folder_fps)) {
+    throw FlagError("--folder_fps must be > 0, got " + std::to_string(FLAGS_folder_fps));
+  }
+  config.folder_fps = FLAGS_folder_fps;
+  if (!(FLAGS_rectify_alpha >= 0.0 && FLAGS_rectify_alpha <= 1.0)) {
+    throw FlagError("--rectify_alpha must be in [0, 1], got " + std::to_string(FLAGS_rectify_alpha));
+  }
+  config.rectify_alpha = FLAGS_rectify_alpha;
   if (FLAGS_camera == "gray") {
     config.camera = KittiCamera::kGray;
   } else if (FLAGS_camera == "color") {

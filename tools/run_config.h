@@ -27,12 +27,16 @@ struct SynthConfig {
 
 struct RunConfig {
   std::string label;                 // cforb_compare: the config's name; cforb_run: the solver description
-  std::string dataset = "synthetic";  // kitti | tsukuba | synthetic
+  std::string dataset = "synthetic";  // kitti | tsukuba | synthetic | euroc | folder
   std::string root;                  // dataset folder (kitti: holds sequences/ and poses/)
   std::vector<std::string> sequences;
   KittiCamera camera = KittiCamera::kGray;
   int max_frames = 0;  // 0: all frames
   double tsukuba_fps = 0.0;  // 0: the sequence's own (TsukubaOptions::fps)
+  // Raw datasets (euroc, folder), rectified while loading (docs/datasets.md).
+  std::string calibration;     // folder: the calibration file; empty: found in the sequence folder
+  double folder_fps = 10.0;    // folder: timestamps i / fps without a times.txt
+  double rectify_alpha = 0.0;  // cv::stereoRectify alpha: 0 valid pixels only, 1 every raw pixel
   SynthConfig synth;
   StereoOdometryOptions odometry;
   std::vector<double> eval_lengths;  // empty: the official 100..800 m

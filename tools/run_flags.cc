@@ -3,6 +3,7 @@
 // options structs, so the command line and the library cannot disagree.
 #include "tools/run_flags.h"
 
+#include "cforb/io/raw_datasets.h"
 #include "cforb/odometry/stereo_odometry.h"
 #include "cforb/synth/synthetic_world.h"
 
@@ -19,18 +20,29 @@ const cforb::FrontendOptions& kFrontend = kDefaults.frontend;
 }  // namespace
 
 // Dataset.
-DEFINE_string(dataset, "synthetic", "kitti | tsukuba | synthetic");
+DEFINE_string(dataset, "synthetic",
+              "kitti | tsukuba | synthetic | euroc (EuRoC MAV ASL folders) | folder (left/, right/ and a "
+              "calibration file of one's own rig); euroc and folder are rectified while loading");
 DEFINE_string(root, "",
               "dataset folder: kitti: the folder holding sequences/ and poses/; tsukuba: the dataset root; "
+              "euroc/folder: the sequence folder, or the folder holding the --sequences folders; "
               "synthetic: where rendered sequences are cached (default $XDG_CACHE_HOME/cforb/synthetic, "
               "~/.cache/cforb/synthetic or ./cforb_data/synthetic)");
 DEFINE_string(sequences, "", "comma-separated sequences (kitti: 06,01; tsukuba: illuminations, e.g. daylight; "
-              "synthetic: 00); empty: 00 (synthetic), daylight (tsukuba); required for kitti");
+              "synthetic: 00; euroc/folder: sub-folders of --root, e.g. MH_01_easy); empty: 00 (synthetic), daylight "
+              "(tsukuba), --root itself (euroc, folder); required for kitti");
 DEFINE_string(camera, "gray", "kitti camera pair: gray (image_0/1, P0/P1) | color (image_2/3, P2/P3)");
 DEFINE_int32(max_frames, 0, "process only the first N frames of every sequence (0: all)");
 DEFINE_double(tsukuba_fps, 0.0,
               "tsukuba frame rate, frames per second (0: ROOT/frame_rate.txt when present, else the real "
               "dataset's 30)");
+DEFINE_string(calibration, "",
+              "folder: the stereo calibration file (OpenCV FileStorage K1 D1 K2 D2 R T image_width image_height, or "
+              "Kalibr camchain.yaml); empty: calibration.yaml|.yml|.xml or camchain.yaml in the sequence folder");
+DEFINE_double(folder_fps, cforb::StereoFolderOptions().fps,
+              "folder: frames per second for the timestamps when the sequence folder has no times.txt");
+DEFINE_double(rectify_alpha, cforb::RectificationOptions().alpha,
+              "euroc/folder: rectification alpha (cv::stereoRectify): 0 keeps only valid pixels, 1 all raw pixels");
 DEFINE_string(synth_preset, "street", "synthetic world preset: street | indoor");
 DEFINE_int32(synth_frames, 300, "frames of the synthetic sequence");
 DEFINE_int32(synth_seed, 1, "seed of the synthetic world");

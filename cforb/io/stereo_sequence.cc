@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cforb/io/error.h"
+#include "cforb/io/image_file.h"
 #include "cforb/io/kitti_calib.h"
 #include "cforb/io/tsukuba.h"
 
@@ -270,3 +271,9 @@ std::unique_ptr<StereoSequence> OpenTsukubaSequence(const std::string& root, con
 }
 
 }  // namespace cforb
+
+namespace cforb::io_internal {
+
+cv::Mat ReadGrayImage(const std::string& path) { return ReadGray(path); }
+
+}  // namespace cforb::io_internal

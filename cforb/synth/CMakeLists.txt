@@ -7,3 +7,4 @@ target_sources(cforb PRIVATE
   texture.cc
 )
 target_sources(cforb PRIVATE synthetic_sequence.cc)  # StereoSequence adapter (lead)
+target_sources(cforb PRIVATE euroc_layout.cc)  # unrectified EuRoC-layout writer (issue 11)
