@@ -124,6 +124,10 @@ StereoRectifier::StereoRectifier(const RawStereoCalibration& calibration, const 
                     "the right camera is on the left side (rectified baseline " + Num(rectified_.rig.baseline) +
                         " m): swap the cameras");
   }
+  r1_ = r1;
+  r2_ = r2;
+  p1_ = p1;
+  p2_ = p2;
   rect_from_raw_left_ = ToEigen(r1);
   rect_from_raw_right_ = ToEigen(r2);
 }
@@ -132,6 +136,21 @@ void StereoRectifier::Rectify(const cv::Mat& raw_left, const cv::Mat& raw_right,
                               cv::Mat* right) const {
   cv::remap(raw_left, *left, left_map_x_, left_map_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
   cv::remap(raw_right, *right, right_map_x_, right_map_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(0));
+}
+
+std::vector<cv::Point2d> StereoRectifier::RectifyPoints(const std::vector<cv::Point2d>& raw_pixels, bool right) const {
+  const CameraIntrinsics& camera = right ? raw_.right : raw_.left;
+  std::vector<cv::Point2d> out;
+  if (raw_pixels.empty()) return out;
+  const cv::Mat k(camera.K());
+  // Iterated to convergence: the default 5 iterations of cv::undistortPoints leave ~0.1 px near the corners.
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12);
+  if (camera.model == DistortionModel::kEquidistant) {
+    cv::fisheye::undistortPoints(raw_pixels, out, k, DistortionMat(camera), right ? r2_ : r1_, right ? p2_ : p1_);
+  } else {
+    cv::undistortPoints(raw_pixels, out, k, DistortionMat(camera), right ? r2_ : r1_, right ? p2_ : p1_, criteria);
+  }
+  return out;
 }
 
 Trajectory RawToRectifiedPoses(const Trajectory& world_from_raw, const Eigen::Matrix3d& rect_from_raw) {

@@ -64,6 +64,9 @@ class StereoRectifier {
 
   // Remaps one raw pair (CV_8UC1, the raw size) with bilinear interpolation.
   void Rectify(const cv::Mat& raw_left, const cv::Mat& raw_right, cv::Mat* left, cv::Mat* right) const;
+  // Where raw pixels of the left (right) camera land in the rectified image: cv::undistortPoints (fisheye:
+  // cv::fisheye::undistortPoints) with R1, P1 (R2, P2). For keypoints found in raw images, and for the tests.
+  std::vector<cv::Point2d> RectifyPoints(const std::vector<cv::Point2d>& raw_pixels, bool right) const;
 
  private:
   RawStereoCalibration raw_;
@@ -71,6 +74,7 @@ class StereoRectifier {
   Eigen::Matrix3d rect_from_raw_left_ = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d rect_from_raw_right_ = Eigen::Matrix3d::Identity();
   cv::Mat left_map_x_, left_map_y_, right_map_x_, right_map_y_;
+  cv::Mat r1_, r2_, p1_, p2_;
 };
 
 // world_from_raw poses (any world) -> world_from_rect with the first rectified pose the identity:

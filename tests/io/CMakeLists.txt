@@ -1,3 +1,4 @@
 # Tests of io; add one cforb_add_test() per unit.
 cforb_add_test(io_parsers_test SOURCES parsers_test.cc LIBS cforb)
 cforb_add_test(io_sequence_test SOURCES sequence_test.cc LIBS cforb)
+cforb_add_test(io_euroc_test SOURCES euroc_test.cc LIBS cforb)
