@@ -2,3 +2,4 @@
 cforb_add_test(io_parsers_test SOURCES parsers_test.cc LIBS cforb)
 cforb_add_test(io_sequence_test SOURCES sequence_test.cc LIBS cforb)
 cforb_add_test(io_euroc_test SOURCES euroc_test.cc LIBS cforb)
+cforb_add_test(io_rectification_test SOURCES rectification_test.cc LIBS cforb)
