@@ -23,3 +23,8 @@ target_compile_definitions(hard_street_guard_test PRIVATE CFORB_CONFIGS_DIR="${P
 if(TARGET cforb_run)
   add_dependencies(hard_street_guard_test cforb_run)
 endif()
+# issue 11: --dataset=euroc / --dataset=folder through cforb_run on a tiny hand-made EuRoC folder.
+cforb_add_test(raw_dataset_cli_test SOURCES raw_dataset_cli_test.cc LIBS cforb)
+if(TARGET cforb_run)
+  add_dependencies(raw_dataset_cli_test cforb_run)
+endif()
