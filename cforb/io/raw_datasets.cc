@@ -21,9 +21,11 @@ namespace fs = std::filesystem;
 
 std::string SizeText(int width, int height) { return std::to_string(width) + "x" + std::to_string(height); }
 
+// Exact decimal seconds of a nanosecond timestamp (a double would print 1.4e18 ns with noise in the last digits).
 std::string Seconds(int64_t ns) {
   char text[40];
-  std::snprintf(text, sizeof(text), "%.9f", static_cast<double>(ns) * 1e-9);
+  std::snprintf(text, sizeof(text), "%lld.%09lld", static_cast<long long>(ns / 1000000000),
+                static_cast<long long>(ns % 1000000000));
   return text;
 }
 

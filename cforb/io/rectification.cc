@@ -109,6 +109,10 @@ StereoRectifier::StereoRectifier(const RawStereoCalibration& calibration, const 
     cv::initUndistortRectifyMap(k1, d1, r1, p1, size, CV_32FC1, left_map_x_, left_map_y_);
     cv::initUndistortRectifyMap(k2, d2, r2, p2, size, CV_32FC1, right_map_x_, right_map_y_);
   }
+  // Fixed-point tables (CV_16SC2 + CV_16UC1): cv::remap's bilinear path works in 1/32 px steps either way, so the
+  // images are the same, but it no longer converts the float tables on every frame.
+  cv::convertMaps(left_map_x_.clone(), left_map_y_.clone(), left_map_x_, left_map_y_, CV_16SC2);
+  cv::convertMaps(right_map_x_.clone(), right_map_y_.clone(), right_map_x_, right_map_y_, CV_16SC2);
   // A vertical rig would be rectified along the rows' normal (P2(1,3) != 0); the estimator needs equal rows.
   if (std::abs(p2.at<double>(1, 3)) > std::abs(p2.at<double>(0, 3))) {
     ThrowInputError(source, 0, "the right camera is above or below the left one: vertical stereo is not supported");
