@@ -32,6 +32,12 @@ YAML::Node LoadYaml(const std::string& path) {
 
 // `where` names the key path in messages, e.g. "cam1.intrinsics".
 YAML::Node Require(const YAML::Node& map, const std::string& key, const std::string& path, const std::string& where) {
+  // yaml-cpp throws its own BadSubscript when a scalar is indexed; the message must name the file instead.
+  if (!map.IsMap()) {
+    ThrowInputError(path, map.Mark().line + 1,
+                    "'" + (where.empty() ? std::string("the file") : where.substr(0, where.size() - 1)) +
+                        "' must be a map of keys");
+  }
   const YAML::Node node = map[key];
   if (!node.IsDefined() || node.IsNull()) ThrowInputError(path, 0, "missing key '" + where + key + "'");
   return node;

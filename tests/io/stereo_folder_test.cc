@@ -197,6 +197,8 @@ TEST(StereoFolder, BrokenCalibrationFilesAreOneLineErrors) {
   ExpectOneLine(FolderError(root), kalibr, "missing key 'cam1.T_cn_cnm1'");
   kalibr_with("  T_cn_cnm1:", "  T_cn_cnm1:", 1);  // three rows left
   ExpectOneLine(FolderError(root), kalibr, "'cam1.T_cn_cnm1' must be a 4x4 matrix (4 rows)");
+  kalibr_with("cam0:", "cam0: 5", 7);  // cam0's seven entries dropped, a number in their place
+  ExpectOneLine(FolderError(root), kalibr, "'cam0' must be a map of keys");
   kalibr_with("  camera_model: pinhole", "  camera_model: omni");
   ExpectOneLine(FolderError(root), kalibr, "'cam0.camera_model' is 'omni', only pinhole is supported");
 
