@@ -7,10 +7,17 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <mutex>
+#include <optional>
+#include <sstream>
 #include <thread>
 
+#include <opencv2/core.hpp>
+
+#include "cforb/features/frontend.h"
 #include "cforb/io/error.h"
+#include "cforb/io/trajectory_io.h"
 
 namespace fs = std::filesystem;
 
@@ -18,6 +25,11 @@ namespace cforb::tools {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// The swapped-camera test (CheckNotSwapped): the exchanged pair must give at least this many stereo matches and
+// this many times those of the pair as given. Measured on the KITTI 06 clip in docs/reliability.md.
+constexpr int kSwappedMinMatches = 50;
+constexpr int kSwappedRatio = 3;
 
 // Progress: a one-line bar on a terminal, plain log lines otherwise.
 class Progress {
@@ -44,6 +56,12 @@ class Progress {
     }
   }
 
+  // Frames of a sequence an earlier run completed: counted, not timed.
+  void Skipped(int frames) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    done_ += frames;
+  }
+
   // A message that must not be overwritten by the bar.
   void Log(const std::string& line) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -59,44 +77,231 @@ class Progress {
   Clock::time_point last_draw_ = Clock::now() - std::chrono::seconds(1);
 };
 
-SequenceResult RunOneSequence(const RunConfig& config, const StereoSequence& sequence, const std::string& out_dir,
-                              Progress* progress) {
-  SequenceResult result;
-  result.name = sequence.Name();
-  const int frames = config.max_frames > 0 ? std::min(config.max_frames, sequence.NumFrames()) : sequence.NumFrames();
-  const fs::path out(out_dir);
-  RowFile kitti_file((out / (result.name + ".txt")).string());
-  RowFile tum_file((out / (result.name + "_tum.txt")).string());
-  RowFile csv_file((out / (result.name + "_frames.csv")).string());
-  csv_file.Write(kFramesCsvHeader);
+// How many frames of `sequence` the config runs.
+int FramesToRun(const RunConfig& config, const StereoSequence& sequence) {
+  return config.max_frames > 0 ? std::min(config.max_frames, sequence.NumFrames()) : sequence.NumFrames();
+}
 
-  StereoOdometry odometry(config.odometry, sequence.Calibration().rig);
-  const std::vector<double>& timestamps = sequence.Timestamps();
+int CountLines(const std::string& path) {
+  std::ifstream in(path);
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  return lines;
+}
+
+// The frame count recorded in OUT/NN.done, or -1 without a readable marker.
+int MarkerFrames(const std::string& path) {
+  std::ifstream in(path);
+  std::string key;
+  int frames = -1;
+  if (!(in >> key >> frames) || key != "frames") return -1;
+  return frames;
+}
+
+// Written through a temporary name and renamed, so a marker is either whole or absent.
+void WriteDoneMarker(const std::string& path, int frames) {
+  const std::string temporary = path + ".tmp";
+  WriteTextFile(temporary, "frames " + std::to_string(frames) + "\n");
+  std::error_code error;
+  fs::rename(temporary, path, error);
+  if (error) ThrowInputError(path, 0, "cannot write: " + error.message());
+}
+
+struct RowPaths {
+  std::string kitti, tum, csv, resources, marker;
+};
+
+RowPaths PathsOf(const std::string& out_dir, const std::string& name) {
+  const fs::path out(out_dir);
+  return {(out / (name + ".txt")).string(), (out / (name + "_tum.txt")).string(),
+          (out / (name + "_frames.csv")).string(), (out / (name + "_resources.csv")).string(),
+          (out / DoneMarkerName(name)).string()};
+}
+
+// A sequence finished by an earlier run into the same folder: its marker names `frames` and all three row files
+// hold exactly that many rows. Reads the trajectory and the per-frame lost flags / times back.
+std::optional<SequenceResult> LoadCompleted(const RowPaths& paths, const std::string& name, int frames) {
+  if (MarkerFrames(paths.marker) != frames) return std::nullopt;
+  if (CountLines(paths.kitti) != frames || CountLines(paths.tum) != frames || CountLines(paths.csv) != frames + 1) {
+    return std::nullopt;
+  }
+  SequenceResult result;
+  result.name = name;
+  try {
+    result.world_from_cam = ReadKittiTrajectory(paths.kitti);
+  } catch (const InputError&) {
+    return std::nullopt;
+  }
+  std::ifstream csv(paths.csv);
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> header;
+  std::stringstream header_cells(line);
+  for (std::string cell; std::getline(header_cells, cell, ',');) header.push_back(cell);
+  const auto column = [&](const std::string& key) {
+    return static_cast<size_t>(std::find(header.begin(), header.end(), key) - header.begin());
+  };
+  const size_t lost_column = column("lost");
+  const size_t ms_column = column("ms_total");
+  if (lost_column >= header.size() || ms_column >= header.size()) return std::nullopt;
   std::vector<double> ms_total;
-  for (int i = 0; i < frames; ++i) {
-    const double timestamp = i < static_cast<int>(timestamps.size()) ? timestamps[i] : 0.1 * i;
-    const auto load_start = Clock::now();
-    TrackResult tracked;
-    double ms_load = 0.0;
-    try {
-      const StereoFrame frame = sequence.LoadFrame(i);
-      ms_load = std::chrono::duration<double, std::milli>(Clock::now() - load_start).count();
-      tracked = odometry.Track(frame.left, frame.right, timestamp);
-    } catch (const InputError& e) {
-      // An unreadable frame mid-sequence costs that frame, not the run (docs/usage.md).
-      progress->Log("warning: " + result.name + " frame " + std::to_string(i) + " skipped, marked lost: " + e.what());
-      tracked = odometry.Skip(timestamp, std::string("unreadable frame: ") + e.what());
-    }
-    kitti_file.Write(FormatKittiRow(tracked.world_from_cam));
-    tum_file.Write(FormatTumRow(timestamp, tracked.world_from_cam));
-    csv_file.Write(FramesCsvRow(tracked.stats, ms_load));
-    result.world_from_cam.push_back(tracked.world_from_cam);
-    if (tracked.stats.lost) ++result.lost_frames;
-    if (i > 0) ms_total.push_back(tracked.stats.ms.total);
-    result.stats.push_back(tracked.stats);
-    progress->FrameDone(result.name, i + 1, frames);
+  while (std::getline(csv, line)) {
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    if (cells.size() <= std::max(lost_column, ms_column)) return std::nullopt;
+    OdometryStats stats;
+    stats.frame = static_cast<int>(result.stats.size());
+    stats.lost = cells[lost_column] == "1";
+    stats.ms.total = std::strtod(cells[ms_column].c_str(), nullptr);
+    if (stats.lost) ++result.lost_frames;
+    if (stats.frame > 0) ms_total.push_back(stats.ms.total);
+    result.stats.push_back(stats);
+  }
+  if (static_cast<int>(result.world_from_cam.size()) != frames || static_cast<int>(result.stats.size()) != frames) {
+    return std::nullopt;
   }
   result.median_ms_total = Median(ms_total);
+  return result;
+}
+
+// Left and right exchanged (image_0/image_1 the wrong way round) put every scene point at a negative disparity,
+// which the stereo matcher's band refuses: the pair gives few stereo matches, the exchanged pair many.
+// Checked once, on the first frame that loads; throws InputError saying so.
+void CheckNotSwapped(const RunConfig& config, const StereoSequence& sequence, const StereoFrame& frame,
+                     int frame_index, int stereo_matches) {
+  StereoFrontend frontend(config.odometry.frontend, sequence.Calibration().rig);
+  const int exchanged = frontend.Process(frame.right, frame.left).stats.stereo_matches;
+  if (exchanged >= kSwappedMinMatches && exchanged > kSwappedRatio * std::max(stereo_matches, 1)) {
+    throw InputError(sequence.Name() + " frame " + std::to_string(frame_index) +
+                     ": left and right images look swapped (negative disparities: " +
+                     std::to_string(stereo_matches) + " stereo matches as given, " + std::to_string(exchanged) +
+                     " with left and right exchanged); check the image folders / --camera");
+  }
+}
+
+bool SameImage(const cv::Mat& a, const cv::Mat& b) {
+  if (a.empty() || b.empty() || a.size() != b.size() || a.type() != b.type()) return false;
+  return cv::norm(a, b, cv::NORM_INF) == 0.0;
+}
+
+// A camera whose driver repeats its last image: byte-identical to the previous frame's, which real sensor noise
+// never gives. Tracking it would read a standstill (left) or a wrong depth (right) as motion; "" when fine.
+std::string StuckCamera(const StereoFrame& frame, const StereoFrame& previous) {
+  const bool left = SameImage(frame.left, previous.left);
+  const bool right = SameImage(frame.right, previous.right);
+  if (left && right) return "stuck camera: both images identical to the previous frame's";
+  if (left) return "stuck camera: left image identical to the previous frame's";
+  if (right) return "stuck camera: right image identical to the previous frame's";
+  return "";
+}
+
+// Frame `frame` (0-based) of the resource samples: frame, VmRSS kB, this frame's ms_total, median ms_total since
+// the previous sample.
+class ResourceLog {
+ public:
+  ResourceLog(const std::string& path, int every) : every_(every) {
+    if (every_ <= 0) return;
+    file_ = std::make_unique<RowFile>(path);
+    file_->Write("frame,rss_kb,ms_total,median_ms_total");
+  }
+  void Frame(int frame, int frames, double ms_total) {
+    if (!file_) return;
+    window_.push_back(ms_total);
+    if ((frame + 1) % every_ != 0 && frame + 1 != frames) return;
+    file_->Write(std::to_string(frame) + "," + std::to_string(ResidentKb()) + "," + Fixed(ms_total, 3) + "," +
+                 Fixed(Median(window_), 3));
+    window_.clear();
+  }
+  void Close() {
+    if (file_) file_->Close();
+  }
+
+ private:
+  const int every_;
+  std::unique_ptr<RowFile> file_;
+  std::vector<double> window_;
+};
+
+SequenceResult RunOneSequence(const RunConfig& config, const StereoSequence& sequence, const std::string& out_dir,
+                              const BatchOptions& options, Progress* progress, std::string* stopped_at) {
+  const int frames = FramesToRun(config, sequence);
+  const RowPaths paths = PathsOf(out_dir, sequence.Name());
+  std::optional<SequenceResult> done;
+  if (!options.overwrite) done = LoadCompleted(paths, sequence.Name(), frames);
+  if (done) {
+    progress->Log(sequence.Name() + ": complete in " + out_dir + " (" + DoneMarkerName(sequence.Name()) +
+                  "), not rerun (--overwrite redoes it)");
+    progress->Skipped(frames);
+  }
+  SequenceResult result = done ? std::move(*done) : SequenceResult{};
+  result.name = sequence.Name();
+  if (!done) {
+    // From scratch: the marker goes first, so a run killed from here on leaves rows without a marker.
+    std::error_code error;
+    fs::remove(paths.marker, error);
+    RowFile kitti_file(paths.kitti);
+    RowFile tum_file(paths.tum);
+    RowFile csv_file(paths.csv);
+    csv_file.Write(kFramesCsvHeader);
+    ResourceLog resources(paths.resources, options.resource_every);
+
+    StereoOdometry odometry(config.odometry, sequence.Calibration().rig);
+    const std::vector<double>& timestamps = sequence.Timestamps();
+    std::vector<double> ms_total;
+    StereoFrame previous;
+    bool checked_swap = false;
+    for (int i = 0; i < frames; ++i) {
+      if (options.stop_signal != nullptr && options.stop_signal->load() != 0) {
+        *stopped_at = result.name + " stopped after " + std::to_string(i) + " of " + std::to_string(frames) +
+                      " frames (rows kept in " + out_dir + ")";
+        return result;
+      }
+      const double timestamp = i < static_cast<int>(timestamps.size()) ? timestamps[i] : 0.1 * i;
+      const auto load_start = Clock::now();
+      TrackResult tracked;
+      double ms_load = 0.0;
+      std::optional<StereoFrame> frame;
+      try {
+        frame = sequence.LoadFrame(i);
+        ms_load = std::chrono::duration<double, std::milli>(Clock::now() - load_start).count();
+      } catch (const InputError& e) {
+        // An unreadable frame mid-sequence costs that frame, not the run (docs/usage.md).
+        progress->Log("warning: " + result.name + " frame " + std::to_string(i) + " skipped, marked lost: " +
+                      e.what());
+        tracked = odometry.Skip(timestamp, std::string("unreadable frame: ") + e.what());
+      }
+      if (frame) {
+        const std::string stuck = StuckCamera(*frame, previous);
+        if (!stuck.empty()) {
+          progress->Log("warning: " + result.name + " frame " + std::to_string(i) + " marked lost: " + stuck);
+          tracked = odometry.Skip(timestamp, stuck);
+        } else {
+          tracked = odometry.Track(frame->left, frame->right, timestamp);
+          if (!checked_swap) {
+            CheckNotSwapped(config, sequence, *frame, i, tracked.stats.frontend.stereo_matches);
+            checked_swap = true;
+          }
+        }
+        previous = std::move(*frame);
+      }
+      kitti_file.Write(FormatKittiRow(tracked.world_from_cam));
+      tum_file.Write(FormatTumRow(timestamp, tracked.world_from_cam));
+      csv_file.Write(FramesCsvRow(tracked.stats, ms_load));
+      resources.Frame(i, frames, tracked.stats.ms.total);
+      result.world_from_cam.push_back(tracked.world_from_cam);
+      if (tracked.stats.lost) ++result.lost_frames;
+      if (i > 0) ms_total.push_back(tracked.stats.ms.total);
+      result.stats.push_back(tracked.stats);
+      progress->FrameDone(result.name, i + 1, frames);
+    }
+    kitti_file.Close();
+    tum_file.Close();
+    csv_file.Close();
+    resources.Close();
+    WriteDoneMarker(paths.marker, frames);
+    result.median_ms_total = Median(ms_total);
+  }
 
   result.ground_truth = sequence.GroundTruth();
   if (result.ground_truth) {
@@ -111,22 +316,27 @@ SequenceResult RunOneSequence(const RunConfig& config, const StereoSequence& seq
 
 }  // namespace
 
+std::string DoneMarkerName(const std::string& name) { return name + ".done"; }
+
 std::vector<SequenceResult> RunSequences(const RunConfig& config,
                                          const std::vector<std::unique_ptr<StereoSequence>>& sequences,
-                                         const std::string& out_dir) {
+                                         const std::string& out_dir, const BatchOptions& options) {
   EnsureWritableDir(out_dir);
   int total = 0;
-  for (const auto& sequence : sequences) {
-    total += config.max_frames > 0 ? std::min(config.max_frames, sequence->NumFrames()) : sequence->NumFrames();
-  }
+  for (const auto& sequence : sequences) total += FramesToRun(config, *sequence);
   Progress progress(total);
   std::vector<SequenceResult> results(sequences.size());
   std::vector<std::string> errors(sequences.size());
+  std::vector<std::string> stopped(sequences.size());
   std::atomic<size_t> next{0};
   auto worker = [&]() {
     for (size_t i = next++; i < sequences.size(); i = next++) {
+      if (options.stop_signal != nullptr && options.stop_signal->load() != 0) {
+        stopped[i] = sequences[i]->Name() + " not started";
+        continue;
+      }
       try {
-        results[i] = RunOneSequence(config, *sequences[i], out_dir, &progress);
+        results[i] = RunOneSequence(config, *sequences[i], out_dir, options, &progress, &stopped[i]);
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }
@@ -140,6 +350,11 @@ std::vector<SequenceResult> RunSequences(const RunConfig& config,
   for (const std::string& error : errors) {
     if (!error.empty()) throw InputError(error);
   }
+  std::string where;
+  for (const std::string& line : stopped) {
+    if (!line.empty()) where += (where.empty() ? "" : "; ") + line;
+  }
+  if (!where.empty()) throw RunInterrupted(where);
   return results;
 }
 

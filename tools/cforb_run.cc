@@ -5,7 +5,11 @@
 //
 // Per sequence NN: OUT/NN.txt (KITTI rows), OUT/NN_tum.txt, OUT/NN_frames.csv, and with ground truth
 // OUT/NN_eval.{json,txt} and OUT/plots/; for the run OUT/summary.md and OUT/summary.json.
+#include <signal.h>
+
+#include <atomic>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <sstream>
 
@@ -18,8 +22,28 @@
 #include "tools/run_config.h"
 #include "tools/tool_main.h"
 
+DECLARE_bool(overwrite);
+DECLARE_int32(resource_every);
+
 namespace cforb::tools {
 namespace {
+
+// The signal (SIGINT, SIGTERM) that asked the run to stop; 0 while none has. Lock-free, so the handler may set it.
+std::atomic<int> g_stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+
+void OnStopSignal(int signal) { g_stop_signal.store(signal); }
+
+// SIGINT / SIGTERM finish the frame in hand and stop (rows are on disk row by row anyway); SA_RESETHAND makes a
+// second one kill the run at once.
+void InstallStopHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  action.sa_flags = SA_RESETHAND;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
 
 std::string ErrCell(const EvalNumbers& eval, bool translation) {
   if (!eval.valid) return "n/a";
@@ -79,9 +103,26 @@ std::string SummaryJson(const RunConfig& config, const std::vector<SequenceResul
 
 int Run() {
   const RunConfig config = ConfigFromFlags();
+  if (FLAGS_resource_every < 0) {
+    throw FlagError("--resource_every must be >= 0, got " + std::to_string(FLAGS_resource_every));
+  }
   EnsureWritableDir(config.out);
   const auto sequences = OpenSequences(config);
-  const std::vector<SequenceResult> results = RunSequences(config, sequences, config.out);
+  BatchOptions options;
+  options.overwrite = FLAGS_overwrite;
+  options.resource_every = FLAGS_resource_every;
+  options.stop_signal = &g_stop_signal;
+  // Installed only now: a signal during the synthetic render (into a private folder) simply ends the process.
+  InstallStopHandlers();
+  std::vector<SequenceResult> results;
+  try {
+    results = RunSequences(config, sequences, config.out, options);
+  } catch (const RunInterrupted& e) {
+    const int signal = g_stop_signal.load();
+    std::fprintf(stderr, "stopped by %s: %s; finished sequences are kept (%s.done), rerun to complete the rest\n",
+                 signal == SIGINT ? "SIGINT" : "SIGTERM", e.what(), "NN");
+    return 128 + signal;
+  }
   const EvalNumbers pooled = PooledEval(config, results, config.out);
   const std::string summary = SummaryMarkdown(config, results, pooled);
   WriteTextFile(config.out + "/summary.md", summary);

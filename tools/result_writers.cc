@@ -1,7 +1,12 @@
 #include "tools/result_writers.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <sstream>
 
@@ -57,19 +62,60 @@ std::string FramesCsvRow(const OdometryStats& s, double ms_load) {
   return row.str();
 }
 
-RowFile::RowFile(const std::string& path) : path_(path), file_(path, std::ios::trunc) {
-  if (!file_) ThrowInputError(path, 0, "cannot write");
+namespace {
+
+// Writes all of `text` to `fd`; false with errno set when the kernel refuses part of it.
+bool WriteAll(int fd, const std::string& text) {
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      if (n == 0) errno = ENOSPC;
+      return false;
+    }
+    done += static_cast<size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
+
+RowFile::RowFile(const std::string& path) : path_(path) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) ThrowInputError(path, 0, std::string("cannot write: ") + std::strerror(errno));
+}
+
+RowFile::~RowFile() {
+  if (fd_ >= 0) ::close(fd_);
 }
 
 void RowFile::Write(const std::string& line) {
-  file_ << line << '\n';
-  file_.flush();
-  if (!file_) ThrowInputError(path_, 0, "write failed");
+  if (fd_ < 0) ThrowInputError(path_, 0, "write after close");
+  const std::string row = line + '\n';
+  if (!WriteAll(fd_, row)) {
+    const int error = errno;
+    // A short write leaves part of a row: cut it off so the file still ends on a whole row.
+    if (::ftruncate(fd_, bytes_) != 0 || ::lseek(fd_, bytes_, SEEK_SET) < 0) {}
+    ThrowInputError(path_, 0, std::string("write failed: ") + std::strerror(error));
+  }
+  bytes_ += static_cast<long long>(row.size());
+}
+
+void RowFile::Close() {
+  if (fd_ < 0) return;
+  const int result = ::close(fd_);
+  fd_ = -1;
+  if (result != 0) ThrowInputError(path_, 0, std::string("write failed: ") + std::strerror(errno));
 }
 
 void WriteTextFile(const std::string& path, const std::string& text) {
-  std::ofstream file(path);
-  if (!(file << text)) ThrowInputError(path, 0, "cannot write");
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) ThrowInputError(path, 0, std::string("cannot write: ") + std::strerror(errno));
+  const bool written = WriteAll(fd, text);
+  const int error = errno;
+  const bool closed = ::close(fd) == 0;
+  if (!written || !closed) ThrowInputError(path, 0, std::string("cannot write: ") + std::strerror(written ? errno : error));
 }
 
 EvalNumbers EvaluateAndReport(const RunConfig& config, const std::string& name, const Trajectory& est,
@@ -115,14 +161,29 @@ EvalNumbers PooledEval(const RunConfig& config, const std::vector<SequenceResult
 
 void EnsureWritableDir(const std::string& dir) {
   std::error_code error;
-  fs::create_directories(dir, error);
-  if (error || !fs::is_directory(dir)) ThrowInputError(dir, 0, "cannot create the output folder");
-  const fs::path probe = fs::path(dir) / ".cforb_write_test";
-  {
-    std::ofstream file(probe);
-    if (!file || !(file << "x") || !file.flush()) ThrowInputError(dir, 0, "output folder is not writable");
+  if (fs::exists(dir, error) && !fs::is_directory(dir, error)) {
+    ThrowInputError(dir, 0, "the output folder is a file, not a folder");
   }
+  fs::create_directories(dir, error);
+  if (error || !fs::is_directory(dir)) {
+    ThrowInputError(dir, 0, "cannot create the output folder: " + (error ? error.message() : "not a folder"));
+  }
+  const std::string probe = (fs::path(dir) / ".cforb_write_test").string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) ThrowInputError(dir, 0, std::string("output folder is not writable: ") + std::strerror(errno));
+  const bool written = WriteAll(fd, "x");
+  const int write_error = errno;
+  ::close(fd);
   fs::remove(probe, error);
+  if (!written) ThrowInputError(dir, 0, std::string("output folder is not writable: ") + std::strerror(write_error));
+}
+
+long ResidentKb() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::strtol(line.c_str() + 6, nullptr, 10);
+  }
+  return 0;
 }
 
 double Median(std::vector<double> values) {

@@ -33,16 +33,23 @@ struct SequenceResult {
   double median_ms_total = 0.0;  // Track() wall time, images already loaded
 };
 
-// A result file written one row at a time, flushed per row: an interrupted run keeps every finished frame.
-// Throws InputError naming the file when it cannot be written.
+// A result file written one row at a time, each row by one write(2) of the whole line: a run killed at any point
+// (even SIGKILL) leaves every finished row and no torn last line. A failed write (a full disk) is cut back to the
+// last whole row and throws InputError "FILE: write failed: <errno text>", so the rows before it stay.
 class RowFile {
  public:
   explicit RowFile(const std::string& path);
+  ~RowFile();
+  RowFile(const RowFile&) = delete;
+  RowFile& operator=(const RowFile&) = delete;
   void Write(const std::string& line);
+  // Closes the file; throws InputError when the kernel reports a late write error.
+  void Close();
 
  private:
   std::string path_;
-  std::ofstream file_;
+  int fd_ = -1;
+  long long bytes_ = 0;  // length of the whole rows written so far
 };
 
 // NN_frames.csv: its header and one row per frame (`ms_load`: the time to read the frame's images).
@@ -59,11 +66,13 @@ EvalNumbers EvaluateAndReport(const RunConfig& config, const std::string& name, 
 EvalNumbers PooledEval(const RunConfig& config, const std::vector<SequenceResult>& results,
                        const std::string& out_dir);
 
-// Writes `text` to `path`. Throws InputError naming the file when it cannot be written.
+// Writes `text` to `path`. Throws InputError "FILE: cannot write: <errno text>" when it cannot be written.
 void WriteTextFile(const std::string& path, const std::string& text);
 // Creates `dir` (and parents) and checks a file can be written there. Throws InputError naming it.
 void EnsureWritableDir(const std::string& dir);
 double Median(std::vector<double> values);
+// Resident set size of this process, kB (VmRSS of /proc/self/status; 0 where that cannot be read).
+long ResidentKb();
 // "12.34" style fixed formatting.
 std::string Fixed(double value, int digits);
 

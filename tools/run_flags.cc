@@ -45,6 +45,11 @@ DEFINE_int32(jobs, 1, "sequences processed in parallel (results are identical fo
 DEFINE_string(eval_lengths, "", "evaluation segment lengths in metres, e.g. 5,10,20,30,40; empty: official 100..800");
 DEFINE_int32(eval_step, 10, "evaluation start-frame step (devkit: 10)");
 DEFINE_bool(plots, true, "write gnuplot PNG plots next to the evaluation");
+DEFINE_bool(overwrite, false,
+            "cforb_run: redo sequences whose outputs in --out are complete (OUT/NN.done); without it they are kept "
+            "and only re-evaluated, and incomplete ones are redone from their first frame");
+DEFINE_int32(resource_every, 0,
+             "cforb_run: every N frames a row of OUT/NN_resources.csv (frame, resident memory kB, ms/frame); 0: off");
 
 // Odometry.
 DEFINE_string(solver, "ceres", "frame-to-frame solver: gn (Gauss-Newton RANSAC, the paper) | ceres (Huber RANSAC)");
