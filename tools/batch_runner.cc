@@ -27,9 +27,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // The swapped-camera test (CheckNotSwapped): the exchanged pair must give at least this many stereo matches and
-// this many times those of the pair as given. Measured on the KITTI 06 clip in docs/reliability.md.
+// twice those of the pair as given. KITTI 06 frame 0 (docs/reliability.md): 810 matches as given and 275 exchanged;
+// swapped, 275 as given and 810 exchanged.
 constexpr int kSwappedMinMatches = 50;
-constexpr int kSwappedRatio = 3;
+constexpr int kSwappedRatio = 2;
 
 // Progress: a one-line bar on a terminal, plain log lines otherwise.
 class Progress {
@@ -82,6 +83,13 @@ int FramesToRun(const RunConfig& config, const StereoSequence& sequence) {
   return config.max_frames > 0 ? std::min(config.max_frames, sequence.NumFrames()) : sequence.NumFrames();
 }
 
+std::string ReadWholeFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 int CountLines(const std::string& path) {
   std::ifstream in(path);
   int lines = 0;
@@ -89,19 +97,14 @@ int CountLines(const std::string& path) {
   return lines;
 }
 
-// The frame count recorded in OUT/NN.done, or -1 without a readable marker.
-int MarkerFrames(const std::string& path) {
-  std::ifstream in(path);
-  std::string key;
-  int frames = -1;
-  if (!(in >> key >> frames) || key != "frames") return -1;
-  return frames;
+std::string MarkerText(int frames, const std::string& config_text) {
+  return "frames " + std::to_string(frames) + "\n" + config_text;
 }
 
 // Written through a temporary name and renamed, so a marker is either whole or absent.
-void WriteDoneMarker(const std::string& path, int frames) {
+void WriteDoneMarker(const std::string& path, const std::string& text) {
   const std::string temporary = path + ".tmp";
-  WriteTextFile(temporary, "frames " + std::to_string(frames) + "\n");
+  WriteTextFile(temporary, text);
   std::error_code error;
   fs::rename(temporary, path, error);
   if (error) ThrowInputError(path, 0, "cannot write: " + error.message());
@@ -118,10 +121,11 @@ RowPaths PathsOf(const std::string& out_dir, const std::string& name) {
           (out / DoneMarkerName(name)).string()};
 }
 
-// A sequence finished by an earlier run into the same folder: its marker names `frames` and all three row files
-// hold exactly that many rows. Reads the trajectory and the per-frame lost flags / times back.
-std::optional<SequenceResult> LoadCompleted(const RowPaths& paths, const std::string& name, int frames) {
-  if (MarkerFrames(paths.marker) != frames) return std::nullopt;
+// A sequence finished by an earlier run into the same folder: its marker is `marker_text` (the same frame count and
+// settings) and all three row files hold exactly that many rows. Reads the trajectory and the per-frame lost flags / times back.
+std::optional<SequenceResult> LoadCompleted(const RowPaths& paths, const std::string& name, int frames,
+                                            const std::string& marker_text) {
+  if (!fs::is_regular_file(paths.marker) || ReadWholeFile(paths.marker) != marker_text) return std::nullopt;
   if (CountLines(paths.kitti) != frames || CountLines(paths.tum) != frames || CountLines(paths.csv) != frames + 1) {
     return std::nullopt;
   }
@@ -173,10 +177,10 @@ void CheckNotSwapped(const RunConfig& config, const StereoSequence& sequence, co
   StereoFrontend frontend(config.odometry.frontend, sequence.Calibration().rig);
   const int exchanged = frontend.Process(frame.right, frame.left).stats.stereo_matches;
   if (exchanged >= kSwappedMinMatches && exchanged > kSwappedRatio * std::max(stereo_matches, 1)) {
-    throw InputError(sequence.Name() + " frame " + std::to_string(frame_index) +
+    throw InputError("sequence " + sequence.Name() + " frame " + std::to_string(frame_index) +
                      ": left and right images look swapped (negative disparities: " +
                      std::to_string(stereo_matches) + " stereo matches as given, " + std::to_string(exchanged) +
-                     " with left and right exchanged); check the image folders / --camera");
+                     " with left and right exchanged); check which image folder is the left camera and --camera");
   }
 }
 
@@ -223,12 +227,20 @@ class ResourceLog {
   std::vector<double> window_;
 };
 
+// The typical frame period of `timestamps` (their median step), 0 with fewer than two.
+double MedianPeriod(const std::vector<double>& timestamps) {
+  std::vector<double> steps;
+  for (size_t i = 1; i < timestamps.size(); ++i) steps.push_back(timestamps[i] - timestamps[i - 1]);
+  return Median(steps);
+}
+
 SequenceResult RunOneSequence(const RunConfig& config, const StereoSequence& sequence, const std::string& out_dir,
                               const BatchOptions& options, Progress* progress, std::string* stopped_at) {
   const int frames = FramesToRun(config, sequence);
   const RowPaths paths = PathsOf(out_dir, sequence.Name());
+  const std::string marker_text = MarkerText(frames, options.config_text);
   std::optional<SequenceResult> done;
-  if (!options.overwrite) done = LoadCompleted(paths, sequence.Name(), frames);
+  if (options.resume) done = LoadCompleted(paths, sequence.Name(), frames, marker_text);
   if (done) {
     progress->Log(sequence.Name() + ": complete in " + out_dir + " (" + DoneMarkerName(sequence.Name()) +
                   "), not rerun (--overwrite redoes it)");
@@ -249,6 +261,7 @@ SequenceResult RunOneSequence(const RunConfig& config, const StereoSequence& seq
     StereoOdometry odometry(config.odometry, sequence.Calibration().rig);
     const std::vector<double>& timestamps = sequence.Timestamps();
     std::vector<double> ms_total;
+    const double period = MedianPeriod(timestamps);
     StereoFrame previous;
     bool checked_swap = false;
     for (int i = 0; i < frames; ++i) {
@@ -258,6 +271,14 @@ SequenceResult RunOneSequence(const RunConfig& config, const StereoSequence& seq
         return result;
       }
       const double timestamp = i < static_cast<int>(timestamps.size()) ? timestamps[i] : 0.1 * i;
+      // Dropped frames show as a gap in times.txt; the odometry then sees several frames' motion at once.
+      if (i > 0 && period > 0.0 && i < static_cast<int>(timestamps.size()) &&
+          timestamps[i] - timestamps[i - 1] > 1.5 * period) {
+        progress->Log("warning: " + result.name + " frame " + std::to_string(i) + " comes " +
+                      Fixed(timestamps[i] - timestamps[i - 1], 3) + " s after frame " + std::to_string(i - 1) + " (" +
+                      Fixed((timestamps[i] - timestamps[i - 1]) / period, 1) +
+                      " frame periods): frames dropped from the recording?");
+      }
       const auto load_start = Clock::now();
       TrackResult tracked;
       double ms_load = 0.0;
@@ -299,7 +320,7 @@ SequenceResult RunOneSequence(const RunConfig& config, const StereoSequence& seq
     tum_file.Close();
     csv_file.Close();
     resources.Close();
-    WriteDoneMarker(paths.marker, frames);
+    WriteDoneMarker(paths.marker, marker_text);
     result.median_ms_total = Median(ms_total);
   }
 

@@ -15,9 +15,13 @@ namespace cforb::tools {
 
 // What a run does besides the odometry: resuming, resource samples, stopping on a signal.
 struct BatchOptions {
-  // Redo sequences whose outputs are already complete (OUT/NN.done present, every row there); otherwise they are
-  // read back and only re-evaluated. A sequence without a complete set is always redone from its first frame.
-  bool overwrite = false;
+  // Keep sequences whose outputs in OUT are already complete: OUT/NN.done holds this run's frame count and
+  // `config_text`, and NN.txt, NN_tum.txt and NN_frames.csv all hold every row. Those are read back and only
+  // re-evaluated. Any other sequence is redone from its first frame. Off: every sequence is redone.
+  bool resume = false;
+  // The settings the rows depend on ("flag=value" lines), recorded in the marker: a marker written under other
+  // settings does not count as complete.
+  std::string config_text;
   // > 0: every this many frames (and at the last) a row of OUT/NN_resources.csv: frame, resident memory of the
   // process (kB; the whole process, so shared by sequences run with --jobs > 1), ms_total of that frame and the
   // median ms_total of the frames since the previous row.

@@ -11,7 +11,9 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <set>
 #include <sstream>
+#include <vector>
 
 #include <gflags/gflags.h>
 #include <glog/logging.h>
@@ -101,6 +103,23 @@ std::string SummaryJson(const RunConfig& config, const std::vector<SequenceResul
   return json.str();
 }
 
+// The shared run flags a sequence's rows depend on, one "name=value" line each, for the completion marker: the
+// output, evaluation and scheduling flags are left out (evaluation is redone on every run anyway).
+std::string RowSettings() {
+  static const std::set<std::string> kNotRowFlags = {"out",     "jobs",         "overwrite", "resource_every",
+                                                     "plots",   "eval_lengths", "eval_step"};
+  std::vector<gflags::CommandLineFlagInfo> flags;
+  gflags::GetAllFlags(&flags);
+  std::string text;
+  for (const gflags::CommandLineFlagInfo& flag : flags) {
+    const std::string suffix = "run_flags.cc";
+    const bool shared = flag.filename.size() >= suffix.size() &&
+                        flag.filename.compare(flag.filename.size() - suffix.size(), suffix.size(), suffix) == 0;
+    if (shared && kNotRowFlags.count(flag.name) == 0) text += flag.name + "=" + flag.current_value + "\n";
+  }
+  return text;
+}
+
 int Run() {
   const RunConfig config = ConfigFromFlags();
   if (FLAGS_resource_every < 0) {
@@ -109,7 +128,8 @@ int Run() {
   EnsureWritableDir(config.out);
   const auto sequences = OpenSequences(config);
   BatchOptions options;
-  options.overwrite = FLAGS_overwrite;
+  options.resume = !FLAGS_overwrite;
+  options.config_text = RowSettings();
   options.resource_every = FLAGS_resource_every;
   options.stop_signal = &g_stop_signal;
   // Installed only now: a signal during the synthetic render (into a private folder) simply ends the process.

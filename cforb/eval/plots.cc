@@ -1,8 +1,10 @@
 #include "cforb/eval/plots.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -21,7 +23,8 @@ constexpr double kMetresPerSecondToKmh = 3.6;  // the devkit plots speed in km/h
 void WriteFile(const fs::path& path, const std::string& contents) {
   std::ofstream out(path);
   out << contents;
-  if (!out) ThrowInputError(path.string(), 0, "cannot write plot file");
+  out.flush();  // a full disk shows here, not silently in the destructor
+  if (!out) ThrowInputError(path.string(), 0, std::string("cannot write plot file: ") + std::strerror(errno));
 }
 
 // Single-quoted for /bin/sh.
