@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -271,13 +272,16 @@ SequenceResult RunOneSequence(const RunConfig& config, const StereoSequence& seq
         return result;
       }
       const double timestamp = i < static_cast<int>(timestamps.size()) ? timestamps[i] : 0.1 * i;
-      // Dropped frames show as a gap in times.txt; the odometry then sees several frames' motion at once.
+      // Dropped frames show as a gap in times.txt. The odometry is told how many frame periods passed (Skip()
+      // without a row), so its constant-velocity prediction and its per-frame motion limits span the gap.
       if (i > 0 && period > 0.0 && i < static_cast<int>(timestamps.size()) &&
           timestamps[i] - timestamps[i - 1] > 1.5 * period) {
-        progress->Log("warning: " + result.name + " frame " + std::to_string(i) + " comes " +
-                      Fixed(timestamps[i] - timestamps[i - 1], 3) + " s after frame " + std::to_string(i - 1) + " (" +
-                      Fixed((timestamps[i] - timestamps[i - 1]) / period, 1) +
-                      " frame periods): frames dropped from the recording?");
+        const double gap = timestamps[i] - timestamps[i - 1];
+        const int missing = static_cast<int>(std::lround(gap / period)) - 1;
+        progress->Log("warning: " + result.name + " frame " + std::to_string(i) + " comes " + Fixed(gap, 3) +
+                      " s after frame " + std::to_string(i - 1) + " (" + Fixed(gap / period, 1) +
+                      " frame periods): " + std::to_string(missing) + " frames dropped from the recording?");
+        for (int k = 1; k <= missing; ++k) odometry.Skip(timestamps[i - 1] + k * period, "dropped frame");
       }
       const auto load_start = Clock::now();
       TrackResult tracked;
@@ -306,6 +310,7 @@ SequenceResult RunOneSequence(const RunConfig& config, const StereoSequence& seq
         }
         previous = std::move(*frame);
       }
+      tracked.stats.frame = i;  // the row's frame, whatever Skip()s for dropped frames counted
       kitti_file.Write(FormatKittiRow(tracked.world_from_cam));
       tum_file.Write(FormatTumRow(timestamp, tracked.world_from_cam));
       csv_file.Write(FramesCsvRow(tracked.stats, ms_load));

@@ -23,3 +23,9 @@ target_compile_definitions(hard_street_guard_test PRIVATE CFORB_CONFIGS_DIR="${P
 if(TARGET cforb_run)
   add_dependencies(hard_street_guard_test cforb_run)
 endif()
+# issue 14: killed, interrupted and starved runs (SIGKILL/SIGINT/SIGTERM, a full tmpfs, read-only folders) and the
+# resumable mode; real frames dropped, a stuck camera and swapped cameras.
+cforb_add_test(faults_test SOURCES faults_test.cc LIBS cforb)
+if(TARGET cforb_run)
+  add_dependencies(faults_test cforb_run)
+endif()
