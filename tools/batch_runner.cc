@@ -123,7 +123,8 @@ RowPaths PathsOf(const std::string& out_dir, const std::string& name) {
 }
 
 // A sequence finished by an earlier run into the same folder: its marker is `marker_text` (the same frame count and
-// settings) and all three row files hold exactly that many rows. Reads the trajectory and the per-frame lost flags / times back.
+// settings) and all three row files hold exactly that many rows. Reads the trajectory and the per-frame lost flags
+// and times back.
 std::optional<SequenceResult> LoadCompleted(const RowPaths& paths, const std::string& name, int frames,
                                             const std::string& marker_text) {
   if (!fs::is_regular_file(paths.marker) || ReadWholeFile(paths.marker) != marker_text) return std::nullopt;
@@ -201,8 +202,8 @@ std::string StuckCamera(const StereoFrame& frame, const StereoFrame& previous) {
   return "";
 }
 
-// Frame `frame` (0-based) of the resource samples: frame, VmRSS kB, this frame's ms_total, median ms_total since
-// the previous sample.
+// OUT/NN_resources.csv (BatchOptions::resource_every): every N frames and at the last, the frame, VmRSS kB, that
+// frame's ms_total and the median ms_total since the previous row.
 class ResourceLog {
  public:
   ResourceLog(const std::string& path, int every) : every_(every) {

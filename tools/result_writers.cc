@@ -95,8 +95,9 @@ void RowFile::Write(const std::string& line) {
   const std::string row = line + '\n';
   if (!WriteAll(fd_, row)) {
     const int error = errno;
-    // A short write leaves part of a row: cut it off so the file still ends on a whole row.
-    if (::ftruncate(fd_, bytes_) != 0 || ::lseek(fd_, bytes_, SEEK_SET) < 0) {}
+    // A short write leaves part of a row: cut it off so the file still ends on a whole row. Best effort: the
+    // write's own error is the one reported.
+    if (::ftruncate(fd_, bytes_) == 0) ::lseek(fd_, bytes_, SEEK_SET);
     ThrowInputError(path_, 0, std::string("write failed: ") + std::strerror(error));
   }
   bytes_ += static_cast<long long>(row.size());
@@ -113,9 +114,10 @@ void WriteTextFile(const std::string& path, const std::string& text) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) ThrowInputError(path, 0, std::string("cannot write: ") + std::strerror(errno));
   const bool written = WriteAll(fd, text);
-  const int error = errno;
+  int error = errno;
   const bool closed = ::close(fd) == 0;
-  if (!written || !closed) ThrowInputError(path, 0, std::string("cannot write: ") + std::strerror(written ? errno : error));
+  if (written && !closed) error = errno;
+  if (!written || !closed) ThrowInputError(path, 0, std::string("cannot write: ") + std::strerror(error));
 }
 
 EvalNumbers EvaluateAndReport(const RunConfig& config, const std::string& name, const Trajectory& est,
