@@ -1,5 +1,6 @@
 #include "tools/batch_runner.h"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -202,21 +203,29 @@ std::string StuckCamera(const StereoFrame& frame, const StereoFrame& previous) {
   return "";
 }
 
+double ProcessCpuSeconds() {
+  rusage usage{};
+  ::getrusage(RUSAGE_SELF, &usage);
+  const auto seconds = [](const timeval& t) { return t.tv_sec + 1e-6 * t.tv_usec; };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
 // OUT/NN_resources.csv (BatchOptions::resource_every): every N frames and at the last, the frame, VmRSS kB, that
-// frame's ms_total and the median ms_total since the previous row.
+// frame's ms_total, the median ms_total since the previous row and the CPU seconds the process has used so far
+// (user + system, all threads): on a shared machine wall times follow the load, CPU time per frame does not.
 class ResourceLog {
  public:
   ResourceLog(const std::string& path, int every) : every_(every) {
     if (every_ <= 0) return;
     file_ = std::make_unique<RowFile>(path);
-    file_->Write("frame,rss_kb,ms_total,median_ms_total");
+    file_->Write("frame,rss_kb,ms_total,median_ms_total,cpu_s");
   }
   void Frame(int frame, int frames, double ms_total) {
     if (!file_) return;
     window_.push_back(ms_total);
     if ((frame + 1) % every_ != 0 && frame + 1 != frames) return;
     file_->Write(std::to_string(frame) + "," + std::to_string(ResidentKb()) + "," + Fixed(ms_total, 3) + "," +
-                 Fixed(Median(window_), 3));
+                 Fixed(Median(window_), 3) + "," + Fixed(ProcessCpuSeconds(), 3));
     window_.clear();
   }
   void Close() {

@@ -24,7 +24,7 @@ struct BatchOptions {
   std::string config_text;
   // > 0: every this many frames (and at the last) a row of OUT/NN_resources.csv: frame, resident memory of the
   // process (kB; the whole process, so shared by sequences run with --jobs > 1), ms_total of that frame and the
-  // median ms_total of the frames since the previous row.
+  // median ms_total of the frames since the previous row, and the process CPU seconds so far.
   int resource_every = 0;
   // Polled after every frame: non-zero (a signal number) stops all sequences there, their rows kept.
   const std::atomic<int>* stop_signal = nullptr;
