@@ -28,3 +28,10 @@ cforb_add_test(raw_dataset_cli_test SOURCES raw_dataset_cli_test.cc LIBS cforb)
 if(TARGET cforb_run)
   add_dependencies(raw_dataset_cli_test cforb_run)
 endif()
+
+# issue 14: killed, interrupted and starved runs (SIGKILL/SIGINT/SIGTERM, a full tmpfs, read-only folders) and the
+# resumable mode; real frames dropped, a stuck camera and swapped cameras.
+cforb_add_test(faults_test SOURCES faults_test.cc LIBS cforb)
+if(TARGET cforb_run)
+  add_dependencies(faults_test cforb_run)
+endif()
