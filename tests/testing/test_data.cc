@@ -1,5 +1,7 @@
 #include "tests/testing/test_data.h"
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -25,7 +27,8 @@ std::string MakeTempDir(const std::string& tag) {
   for (char& c : name) {
     if (c == '/') c = '_';
   }
-  const fs::path dir = fs::temp_directory_path() / ("cforb_test_" + name);
+  // The process id keeps two checkouts' suites (or a rerun beside a failed run) apart on one machine.
+  const fs::path dir = fs::temp_directory_path() / ("cforb_test_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();

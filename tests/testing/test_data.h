@@ -12,7 +12,7 @@ namespace cforb::testing {
 // The data root, or "" when absent.
 std::string DataRoot();
 bool DataRequired();
-// A fresh, empty temporary folder for one test (removed by the OS's tmp cleaning, not by the test, so a
+// A fresh, empty temporary folder for one test and process (removed by the OS's tmp cleaning, not by the test, so a
 // failing test leaves its files to look at).
 std::string MakeTempDir(const std::string& tag);
 
