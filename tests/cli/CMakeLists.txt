@@ -23,3 +23,5 @@ target_compile_definitions(hard_street_guard_test PRIVATE CFORB_CONFIGS_DIR="${P
 if(TARGET cforb_run)
   add_dependencies(hard_street_guard_test cforb_run)
 endif()
+# sweep: cforb_sweep's grid expansion, job manifest and pooling (tools/sweep_grid.cc).
+cforb_add_test(sweep_grid_test SOURCES sweep_grid_test.cc LIBS cforb_sweep_grid)
