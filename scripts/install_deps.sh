@@ -7,6 +7,7 @@ PACKAGES=(
   libopencv-dev libceres-dev libeigen3-dev libgoogle-glog-dev libgflags-dev
   libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  slurm-wlm munge parallel   # the cluster test (tests/cluster): a local Slurm cluster and GNU parallel
 )
 
 missing=()
