@@ -328,7 +328,6 @@ int Run() {
   const std::string out = fs::absolute(FLAGS_out).lexically_normal().string();
   const bool plots = FLAGS_plots;
   if (FLAGS_action != "collect") {
-    EnsureWritableDir(out);
     const std::vector<SweepJob> jobs = WriteJobs(out);
     if (FLAGS_action == "jobs") {
       std::cout << out << "/jobs.txt\n";

@@ -25,3 +25,10 @@ if(TARGET cforb_run)
 endif()
 # sweep: cforb_sweep's grid expansion, job manifest and pooling (tools/sweep_grid.cc).
 cforb_add_test(sweep_grid_test SOURCES sweep_grid_test.cc LIBS cforb_sweep_grid)
+# sweep: cforb_sweep's bad flags and a collection over an unfinished job.
+cforb_add_test(sweep_cli_test SOURCES sweep_cli_test.cc LIBS cforb)
+foreach(tool cforb_sweep cforb_run)
+  if(TARGET ${tool})
+    add_dependencies(sweep_cli_test ${tool})
+  endif()
+endforeach()

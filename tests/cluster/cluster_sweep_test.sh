@@ -12,7 +12,9 @@
 # start, with the daemon's own log lines. Without the KITTI data (and without CFORB_REQUIRE_DATA=1) the second
 # sequence is the synthetic indoor world instead.
 # Env: CFORB_TOOLS_DIR (the built tools), CFORB_SOURCE_DIR, CFORB_DATA_DIR; CFORB_CLUSTER_GRID (default
-# "huber_px=0.5,2"; the docs' 3 x 2 sweep is "huber_px=0.5,1,2;window=0,5"); CFORB_CLUSTER_KEEP=1 keeps the folder.
+# "huber_px=0.5,2"; the docs' 3 x 2 sweep is "huber_px=0.5,1,2;window=0,5"); CFORB_CLUSTER_FULL=1 runs the full
+# sequences instead (cforb_run's default 300-frame synthetic street from the usual cache, configs/kitti.flags'
+# 51 frames of 06), which takes minutes; CFORB_CLUSTER_KEEP=1 keeps the folder.
 set -euo pipefail
 tools=${CFORB_TOOLS_DIR:?CFORB_TOOLS_DIR must name the built tools}
 source_dir=${CFORB_SOURCE_DIR:-$(cd "$(dirname "$0")/../.." && pwd)}
@@ -41,8 +43,12 @@ phase() {
   echo "--- $1 (+$((SECONDS - phase_start)) s)"
 }
 
-# The two datasets: a few frames each, segments short enough to fit.
-cat >"$work/synth.flags" <<EOF
+# The two datasets: a few frames each, segments short enough to fit (or, with CFORB_CLUSTER_FULL=1, the full ones).
+full=${CFORB_CLUSTER_FULL:-0}
+if [ "$full" = 1 ]; then
+  printf -- '--dataset=synthetic\n--sequences=00\n' >"$work/synth.flags"
+else
+  cat >"$work/synth.flags" <<EOF
 --dataset=synthetic
 --synth_preset=street
 --root=$work/cache
@@ -51,9 +57,13 @@ cat >"$work/synth.flags" <<EOF
 --eval_lengths=1,2,4
 --eval_step=1
 EOF
+fi
 data=${CFORB_DATA_DIR:-}
 if [ -n "$data" ] && [ -d "$data/kitti/sequences/06" ]; then
-  cat >"$work/second.flags" <<EOF
+  if [ "$full" = 1 ]; then
+    { grep -v '^--root=' "$source_dir/configs/kitti.flags"; echo "--root=$data/kitti"; } >"$work/kitti.flags"
+  else
+    cat >"$work/kitti.flags" <<EOF
 --dataset=kitti
 --root=$data/kitti
 --sequences=06
@@ -61,15 +71,17 @@ if [ -n "$data" ] && [ -d "$data/kitti/sequences/06" ]; then
 --eval_lengths=1,2,4
 --eval_step=1
 EOF
-  victim_rows=6
+  fi
+  second=$work/kitti.flags
 elif [ "${CFORB_REQUIRE_DATA:-0}" = 1 ]; then
   fail "CFORB_REQUIRE_DATA=1 but CFORB_DATA_DIR='$data' has no kitti/sequences/06"
 else
   echo "note: no KITTI data in CFORB_DATA_DIR; the second sequence is the synthetic indoor world"
-  sed 's/--synth_preset=street/--synth_preset=indoor/' "$work/synth.flags" >"$work/second.flags"
-  victim_rows=8
+  sed 's/--synth_preset=street/--synth_preset=indoor/' "$work/synth.flags" >"$work/indoor.flags"
+  if [ "$full" = 1 ]; then echo "--synth_preset=indoor" >>"$work/indoor.flags"; fi
+  second=$work/indoor.flags
 fi
-sweep_flags=(--grid="$grid" --datasets="$work/synth.flags,$work/second.flags" --plots=false)
+sweep_flags=(--grid="$grid" --datasets="$work/synth.flags,$second" --plots=false)
 
 # Job 1 (the second dataset under the first configuration) is killed by SIGKILL once per engine, after it wrote
 # its first pose row: the wrapper stands in for cforb_run in that engine's job list.
@@ -103,12 +115,12 @@ cat "$work/local.txt"
 
 # Waits until none of the given Slurm jobs is pending or running.
 wait_slurm() {
-  for _ in $(seq 1 240); do
+  for _ in $(seq 1 $((full == 1 ? 7200 : 240))); do
     [ -z "$(squeue -h -r -j "$1" -o %i 2>/dev/null)" ] && return 0
     sleep 0.5
   done
   squeue -r -j "$1" >&2 || true
-  fail "Slurm jobs $1 still queued after 120 s"
+  fail "Slurm jobs $1 still queued after $((full == 1 ? 3600 : 120)) s"
 }
 task_state() {  # the JobState of every task of array job $1, "index=state" sorted
   scontrol -o show job "$1" | tr ' ' '\n' | awk -F= '$1 == "ArrayTaskId" { id = $2 } $1 == "JobState" { print id "=" $2 }' |
