@@ -2,5 +2,5 @@
 # compared byte for byte with the local run. Needs root and the Debian packages slurm-wlm, munge and parallel
 # (scripts/install_deps.sh); fails, never skips, without them. About half a minute.
 add_test(NAME cluster_sweep COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster_sweep_test.sh)
-set_tests_properties(cluster_sweep PROPERTIES LABELS cluster TIMEOUT 300 RUN_SERIAL TRUE
+set_tests_properties(cluster_sweep PROPERTIES LABELS cluster TIMEOUT 300
   ENVIRONMENT "CFORB_TOOLS_DIR=${CMAKE_BINARY_DIR}/tools;CFORB_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
