@@ -278,7 +278,7 @@ void PlotParameters(const std::vector<PooledConfig>& pooled, const std::string& 
        << "set multiplot layout 1,2 title 'pooled error against " << name << "' noenhanced\nset grid\n"
        << "set key top left noenhanced\nset xlabel '" << name << "' noenhanced\nset offsets 0.2,0.2,0,0\n";
     for (const auto& [column, label] : {std::pair<int, std::string>{3, "t_err [%]"}, {4, "r_err [deg/m]"}}) {
-      gp << "set ylabel '" << label << "'\nplot ";
+      gp << "set ylabel '" << label << "' noenhanced\nplot ";
       for (size_t g = 0; g < group_order.size(); ++g) {
         gp << (g ? ", " : "") << "'" << dat << "' index " << g << " using 1:" << column
            << ":xtic(2) with linespoints lw 2 title '" << (group_order[g].empty() ? name : group_order[g]) << "'";
