@@ -107,8 +107,11 @@ exec "$tools/cforb_run" "\$@"
 EOF
 chmod +x "$work/kill_once.sh"
 
+# Every long step is bounded well inside ctest's timeout, so a hang still ends in cleanup (ctest's own kill
+# would not run the trap).
+limit=$((full == 1 ? 7200 : 150))
 phase "local: cforb_sweep --jobs=2"
-"$tools/cforb_sweep" "${sweep_flags[@]}" --jobs=2 --out="$work/local" >"$work/local.txt" 2>"$work/local.err" ||
+timeout "$limit" "$tools/cforb_sweep" "${sweep_flags[@]}" --jobs=2 --out="$work/local" >"$work/local.txt" 2>"$work/local.err" ||
   fail "local sweep: $(tail -n 1 "$work/local.err")"
 jobs=$(wc -l <"$work/local/jobs.txt")
 cat "$work/local.txt"
@@ -137,7 +140,8 @@ phase "slurm: submit the array and the collect job"
 "$tools/cforb_sweep" "${sweep_flags[@]}" --action=jobs --cforb_run="$work/kill_once.sh" --out="$work/slurm" \
   2>"$work/slurm.err" >/dev/null || fail "cforb_sweep --action=jobs: $(tail -n 1 "$work/slurm.err")"
 export CFORB_SWEEP="$tools/cforb_sweep" CFORB_COLLECT_FLAGS=--plots=false
-read -r array collect < <(bash "$source_dir/scripts/slurm/submit.sh" "$work/slurm")
+read -r array collect < <(bash "$source_dir/scripts/slurm/submit.sh" "$work/slurm") || true
+[ -n "${collect:-}" ] || fail "submit.sh did not print the array and collect job ids"
 echo "array job $array, collect job $collect"
 wait_slurm "$array,$collect"
 echo "tasks: $(task_state "$array"); collect: $(job_state "$collect")"
@@ -148,7 +152,8 @@ failed=$(bash "$source_dir/scripts/slurm/failed_tasks.sh" "$array")
 [ "$(job_state "$collect")" = CANCELLED ] || fail "collect job $collect is $(job_state "$collect"), expected CANCELLED"
 [ ! -e "$work/slurm/sweep.csv" ] || fail "the collect job ran although a task failed"
 phase "slurm: resubmit the failed task"
-read -r array2 collect2 < <(bash "$source_dir/scripts/slurm/resubmit_failed.sh" "$work/slurm" "$array")
+read -r array2 collect2 < <(bash "$source_dir/scripts/slurm/resubmit_failed.sh" "$work/slurm" "$array") || true
+[ -n "${collect2:-}" ] || fail "resubmit_failed.sh did not print the array and collect job ids"
 echo "resubmitted array job $array2, collect job $collect2"
 wait_slurm "$array2,$collect2"
 echo "tasks: $(task_state "$array2"); collect: $(job_state "$collect2")"
@@ -163,11 +168,13 @@ phase "GNU parallel: the job list, a task killed, resumed"
 "$tools/cforb_sweep" "${sweep_flags[@]}" --action=jobs --cforb_run="$work/kill_once.sh" --out="$work/parallel" \
   2>"$work/parallel.err" >/dev/null || fail "cforb_sweep --action=jobs: $(tail -n 1 "$work/parallel.err")"
 status=0
-bash "$source_dir/scripts/parallel/run_sweep.sh" "$work/parallel" --jobs 2 2>"$work/parallel_run1.err" || status=$?
+timeout "$limit" bash "$source_dir/scripts/parallel/run_sweep.sh" "$work/parallel" --jobs 2 2>"$work/parallel_run1.err" ||
+  status=$?
 [ "$status" -eq 1 ] || fail "the first parallel run exited $status, expected 1 (one job killed)"
 [ ! -e "$work/parallel/sweep.csv" ] || fail "collected although a job failed"
 cat "$work/killed_parallel/rows"
-bash "$source_dir/scripts/parallel/run_sweep.sh" "$work/parallel" --jobs 2 >/dev/null 2>"$work/parallel_run2.err" ||
+timeout "$limit" bash "$source_dir/scripts/parallel/run_sweep.sh" "$work/parallel" --jobs 2 >/dev/null \
+  2>"$work/parallel_run2.err" ||
   fail "the resumed parallel run: $(tail -n 1 "$work/parallel_run2.err")"
 # The joblog: one row per job of the first run, then exactly one more, the victim's (Seq is the line number).
 log_rows=$(tail -n +2 "$work/parallel/parallel.joblog" | wc -l)
