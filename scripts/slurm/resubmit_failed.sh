@@ -9,7 +9,7 @@ if [ $# -lt 2 ]; then echo "usage: $0 SWEEP_DIR ARRAY_JOB_ID [sbatch options]" >
 sweep_dir=$1
 array=$2
 shift 2
-failed=$(bash "$here/failed_tasks.sh" "$array")
+failed=$(bash "$here/failed_tasks.sh" "$array" "$sweep_dir")
 if [ -z "$failed" ]; then
   echo "resubmit_failed: every task of array job $array completed; nothing to resubmit" >&2
   exit 0

@@ -14,6 +14,7 @@ array=$(sbatch --parsable --array="$indices" --chdir="$sweep_dir" \
   --output="$sweep_dir/logs/slurm-%A_%a.log" --export=ALL,CFORB_SWEEP_DIR="$sweep_dir" "$@" \
   "$here/sweep_array.sbatch")
 array=${array%%;*}
+echo "$indices" >"$sweep_dir/logs/array-$array.tasks"  # what failed_tasks.sh checks the records against
 collect=$(sbatch --parsable --dependency=afterok:"$array" --kill-on-invalid-dep=yes --chdir="$sweep_dir" \
   --output="$sweep_dir/logs/collect-%j.log" \
   --export=ALL,CFORB_SWEEP_DIR="$sweep_dir",CFORB_SWEEP="$sweep_tool",CFORB_COLLECT_FLAGS="${CFORB_COLLECT_FLAGS:-}" \

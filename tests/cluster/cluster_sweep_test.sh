@@ -147,7 +147,7 @@ wait_slurm "$array,$collect"
 echo "tasks: $(task_state "$array"); collect: $(job_state "$collect")"
 [ -f "$work/killed_slurm/rows" ] || fail "the victim task was not killed"
 cat "$work/killed_slurm/rows"
-failed=$(bash "$source_dir/scripts/slurm/failed_tasks.sh" "$array")
+failed=$(bash "$source_dir/scripts/slurm/failed_tasks.sh" "$array" "$work/slurm")
 [ "$failed" = "$victim" ] || fail "failed tasks of $array are '$failed', expected '$victim' ($(task_state "$array"))"
 [ "$(job_state "$collect")" = CANCELLED ] || fail "collect job $collect is $(job_state "$collect"), expected CANCELLED"
 [ ! -e "$work/slurm/sweep.csv" ] || fail "the collect job ran although a task failed"
@@ -161,7 +161,7 @@ echo "tasks: $(task_state "$array2"); collect: $(job_state "$collect2")"
   fail "the resubmission ran tasks '$(task_state "$array2")', expected only '$victim=COMPLETED'"
 [ "$(job_state "$collect2")" = COMPLETED ] ||
   fail "collect job $collect2 is $(job_state "$collect2"): $(tail -n 1 "$work/slurm/logs/collect-$collect2.log")"
-[ -z "$(bash "$source_dir/scripts/slurm/failed_tasks.sh" "$array2")" ] || fail "the resubmission failed"
+[ -z "$(bash "$source_dir/scripts/slurm/failed_tasks.sh" "$array2" "$work/slurm")" ] || fail "the resubmission failed"
 cluster_stop
 
 phase "GNU parallel: the job list, a task killed, resumed"
