@@ -63,7 +63,9 @@ if has_step asan; then
   BUILD_DIR=build-asan bash scripts/build.sh -DCFORB_SANITIZE=ON -DCFORB_BUILD_BENCHMARKS=OFF \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  ctest --test-dir build-asan -j "$JOBS" --output-on-failure --timeout 900 -LE slow
+  # The local-cluster test (label cluster) drives the same tools through Slurm and GNU parallel; the unit step
+  # runs it, and under the sanitizers it would only repeat that, several times slower.
+  ctest --test-dir build-asan -j "$JOBS" --output-on-failure --timeout 900 -LE "slow|cluster"
   bash scripts/smoke_run.sh build-asan
 fi
 
