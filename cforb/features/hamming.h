@@ -6,6 +6,19 @@
 
 namespace cforb {
 
+// Bits set in a 64-bit word. Without -mpopcnt (the default x86-64 target) __builtin_popcountll is a call into
+// libgcc, which the profile showed as 3% of a frame; the SWAR form inlines to a dozen instructions.
+inline int PopCount64(uint64_t x) {
+#if defined(__POPCNT__)
+  return __builtin_popcountll(x);
+#else
+  x = x - ((x >> 1) & 0x5555555555555555ULL);
+  x = (x & 0x3333333333333333ULL) + ((x >> 2) & 0x3333333333333333ULL);
+  x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0FULL;
+  return static_cast<int>((x * 0x0101010101010101ULL) >> 56);
+#endif
+}
+
 inline int HammingDistance(const uint8_t* a, const uint8_t* b, int bytes) {
   int d = 0;
   int i = 0;
@@ -13,9 +26,9 @@ inline int HammingDistance(const uint8_t* a, const uint8_t* b, int bytes) {
     uint64_t x, y;
     std::memcpy(&x, a + i, 8);
     std::memcpy(&y, b + i, 8);
-    d += __builtin_popcountll(x ^ y);
+    d += PopCount64(x ^ y);
   }
-  for (; i < bytes; ++i) d += __builtin_popcount(static_cast<unsigned>(a[i] ^ b[i]));
+  for (; i < bytes; ++i) d += PopCount64(static_cast<uint64_t>(a[i] ^ b[i]));
   return d;
 }
 
