@@ -3,7 +3,10 @@ target_sources(cforb PRIVATE
   circular_matcher.cc
   feature_extractor.cc
   feature_grid.cc
+  orb_corners.cc
   stereo_frontend.cc
   stereo_matcher.cc
 )
 target_sources(cforb PRIVATE freak.cc)
+# The Harris ranking must match OpenCV's build bit for bit, also under CFORB_NATIVE (see orb_corners.cc).
+set_source_files_properties(orb_corners.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

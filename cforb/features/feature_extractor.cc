@@ -1,5 +1,7 @@
 #include "cforb/features/feature_extractor.h"
 
+#include "cforb/features/orb_corners.h"
+
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -33,6 +35,15 @@ cv::Ptr<cv::Feature2D> CreateDetector(const ExtractorOptions& options) {
   options.Check();
   if (options.detector == DetectorType::kBrisk) {
     return cv::BRISK::create(options.brisk_threshold, options.brisk_octaves);
+  }
+  // FREAK measures its own orientation, so ORB's angle step would be wasted: the same corners without it.
+  if (options.descriptor == DescriptorType::kFreak && options.orb_levels == 1 &&
+      options.orb_edge_threshold >= OrbCornerOptions::kMinEdgeThreshold) {
+    OrbCornerOptions corners;
+    corners.max_features = options.orb_features;
+    corners.fast_threshold = options.orb_fast_threshold;
+    corners.edge_threshold = options.orb_edge_threshold;
+    return OrbCornerDetector::create(corners);
   }
   return cv::ORB::create(options.orb_features, static_cast<float>(options.orb_scale_factor), options.orb_levels,
                          options.orb_edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, 31, options.orb_fast_threshold);

@@ -37,7 +37,8 @@ struct FeatureSet {
   cv::Mat descriptors;  // one CV_8U row per keypoint
 };
 
-// Builds the OpenCV objects once; they are reused for every image (thread-safe for detect/compute calls on
+// Builds the OpenCV objects once (a one-level ORB detector feeding FREAK is OrbCornerDetector: ORB's keypoints
+// without ORB's unused angle, see orb_corners.h); they are reused for every image (thread-safe for detect/compute calls on
 // different images, as OpenCV's ORB/BRISK keep no per-call state in the object).
 cv::Ptr<cv::Feature2D> CreateDetector(const ExtractorOptions& options);
 cv::Ptr<cv::Feature2D> CreateDescriptor(const ExtractorOptions& options);
