@@ -8,5 +8,6 @@ target_sources(cforb PRIVATE
   stereo_matcher.cc
 )
 target_sources(cforb PRIVATE freak.cc)
-# The Harris ranking must match OpenCV's build bit for bit, also under CFORB_NATIVE (see orb_corners.cc).
-set_source_files_properties(orb_corners.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# The Harris ranking must match OpenCV's build bit for bit, and FREAK's box means the portable build's, also under
+# CFORB_NATIVE (see orb_corners.cc, freak.cc).
+set_source_files_properties(orb_corners.cc freak.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -10,6 +10,10 @@
 
 #include <opencv2/imgproc.hpp>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace cforb {
 namespace {
 
@@ -75,13 +79,53 @@ const std::array<OrientationPair, FreakPattern::kNumOrientationPairs>& Orientati
   return pairs;
 }
 
-// Integral image sampled bilinearly at real coordinates (u, v) in integral-image units (u = x + 0.5). For a
+// The integral image sampled bilinearly at real coordinates (u, v) in integral-image units (u = x + 0.5). For a
 // piecewise-constant image the integral is exactly bilinear inside each pixel, so four such samples give the
 // exact sum over a box with fractional edges: sub-pixel shifts of a field change its mean smoothly.
-inline double IntegralAt(const int32_t* integral, int stride, float u, float v) {
-  const int iu = static_cast<int>(u);
+//
+// A box needs the samples at (u0, v0), (u1, v0), (u0, v1), (u1, v1). They are computed as pairs over u: one
+// SSE2 lane per u, each lane doing exactly the scalar arithmetic below (the same conversions, products and sums
+// in the same order), so the descriptors are bit-identical to the scalar form -- the lanes only halve the
+// instruction count of FREAK's hottest loop. This file is compiled with -ffp-contract=off, so neither form is
+// fused into FMAs on a -march=native build.
+struct Sample {
+  int iu0, iu1;
+  double fu0, fu1;
+};
+
+#if defined(__SSE2__)
+// [I(u0, v), I(u1, v)] with the scalar order: row value + fu * (next column - column), then the same between
+// row iv and iv + 1 weighted by fv.
+inline __m128d RowPair(const int32_t* row, const Sample& s, __m128d fu) {
+  const __m128i lo = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(row + s.iu0));
+  const __m128i hi = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(row + s.iu1));
+  const __m128i both = _mm_unpacklo_epi64(lo, hi);  // row[iu0], row[iu0+1], row[iu1], row[iu1+1]
+  const __m128i at = _mm_shuffle_epi32(both, _MM_SHUFFLE(2, 0, 2, 0));
+  const __m128i next = _mm_shuffle_epi32(both, _MM_SHUFFLE(3, 1, 3, 1));
+  return _mm_add_pd(_mm_cvtepi32_pd(at), _mm_mul_pd(fu, _mm_cvtepi32_pd(_mm_sub_epi32(next, at))));
+}
+
+inline __m128d IntegralPair(const int32_t* integral, int stride, const Sample& s, __m128d fu, float v) {
   const int iv = static_cast<int>(v);
-  const double fu = u - iu;
+  const __m128d fv = _mm_set1_pd(static_cast<double>(v - static_cast<float>(iv)));
+  const int32_t* row = integral + static_cast<ptrdiff_t>(iv) * stride;
+  const __m128d top = RowPair(row, s, fu);
+  const __m128d bottom = RowPair(row + stride, s, fu);
+  return _mm_add_pd(top, _mm_mul_pd(fv, _mm_sub_pd(bottom, top)));
+}
+
+inline double BoxSum(const int32_t* integral, int stride, const Sample& s, float v0, float v1) {
+  const __m128d fu = _mm_set_pd(s.fu1, s.fu0);
+  const __m128d at_v0 = IntegralPair(integral, stride, s, fu, v0);
+  const __m128d at_v1 = IntegralPair(integral, stride, s, fu, v1);
+  double i0[2], i1[2];
+  _mm_storeu_pd(i0, at_v0);
+  _mm_storeu_pd(i1, at_v1);
+  return i1[1] - i1[0] - i0[1] + i0[0];
+}
+#else
+inline double IntegralAt(const int32_t* integral, int stride, int iu, double fu, float v) {
+  const int iv = static_cast<int>(v);
   const double fv = v - iv;
   const int32_t* p = integral + static_cast<ptrdiff_t>(iv) * stride + iu;
   const double top = p[0] + fu * (p[1] - p[0]);
@@ -89,28 +133,32 @@ inline double IntegralAt(const int32_t* integral, int stride, float u, float v) 
   return top + fv * (bottom - top);
 }
 
-// Mean intensity of the box of half-size `half` centred on (x, y) in pixel coordinates.
-inline float BoxMean(const int32_t* integral, int stride, float x, float y, float half) {
+inline double BoxSum(const int32_t* integral, int stride, const Sample& s, float v0, float v1) {
+  return IntegralAt(integral, stride, s.iu1, s.fu1, v1) - IntegralAt(integral, stride, s.iu0, s.fu0, v1) -
+         IntegralAt(integral, stride, s.iu1, s.fu1, v0) + IntegralAt(integral, stride, s.iu0, s.fu0, v0);
+}
+#endif
+
+// Mean intensity of the box of half-size `half` centred on (x, y) in pixel coordinates; `area` = 4 half^2.
+inline float BoxMean(const int32_t* integral, int stride, float x, float y, float half, double area) {
   const float u0 = x + 0.5f - half;
   const float u1 = x + 0.5f + half;
   const float v0 = y + 0.5f - half;
   const float v1 = y + 0.5f + half;
-  const double sum = IntegralAt(integral, stride, u1, v1) - IntegralAt(integral, stride, u0, v1) -
-                     IntegralAt(integral, stride, u1, v0) + IntegralAt(integral, stride, u0, v0);
-  return static_cast<float>(sum / (4.0 * half * half));
+  Sample s;
+  s.iu0 = static_cast<int>(u0);
+  s.iu1 = static_cast<int>(u1);
+  s.fu0 = u0 - s.iu0;
+  s.fu1 = u1 - s.iu1;
+  return static_cast<float>(BoxSum(integral, stride, s, v0, v1) / area);
 }
 
-// Half a pixel is the smallest box: below it the box mean is bilinear interpolation of the image anyway.
-constexpr float kMinHalfSize = 0.5f;
-
-void FieldMeansAt(const int32_t* integral, int stride, float x, float y, float scale_px, float cos_a, float sin_a,
-                  float* means) {
-  const auto& unit = FreakPattern::UnitPattern();
+void FieldMeansAt(const int32_t* integral, int stride, float x, float y, const FreakPattern::ScaledField* fields,
+                  float cos_a, float sin_a, float* means) {
   for (int i = 0; i < FreakPattern::kNumFields; ++i) {
-    const float px = unit[i].x * scale_px;
-    const float py = unit[i].y * scale_px;
-    const float half = std::max(unit[i].sigma * scale_px, kMinHalfSize);
-    means[i] = BoxMean(integral, stride, x + cos_a * px - sin_a * py, y + sin_a * px + cos_a * py, half);
+    const FreakPattern::ScaledField& f = fields[i];
+    means[i] = BoxMean(integral, stride, x + cos_a * f.px - sin_a * f.py, y + sin_a * f.px + cos_a * f.py, f.half,
+                       f.area);
   }
 }
 
@@ -136,6 +184,19 @@ FreakPattern::FreakPattern(const FreakOptions& options) : options_(options) {
   num_scales_ = kScalesPerOctave * options_.n_octaves;
   scales_.resize(num_scales_);
   for (int k = 0; k < num_scales_; ++k) scales_[k] = 0.5f * std::pow(2.0f, static_cast<float>(k) / kScalesPerOctave);
+  // Half a pixel is the smallest box: below it the box mean is bilinear interpolation of the image anyway.
+  constexpr float kMinHalfSize = 0.5f;
+  scaled_fields_.resize(static_cast<size_t>(num_scales_) * kNumFields);
+  for (int k = 0; k < num_scales_; ++k) {
+    const float scale_px = options_.pattern_scale * scales_[k];
+    for (int i = 0; i < kNumFields; ++i) {
+      ScaledField& f = scaled_fields_[static_cast<size_t>(k) * kNumFields + i];
+      f.px = UnitPattern()[i].x * scale_px;
+      f.py = UnitPattern()[i].y * scale_px;
+      f.half = std::max(UnitPattern()[i].sigma * scale_px, kMinHalfSize);
+      f.area = 4.0 * f.half * f.half;
+    }
+  }
 }
 
 cv::Mat FreakPattern::Integral(const cv::Mat& gray) {
@@ -162,14 +223,16 @@ bool FreakPattern::FieldMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, f
   const float y = keypoint->pt.y;
   const int cols = integral.cols - 1;
   const int rows = integral.rows - 1;
-  const float radius = RadiusFor(*keypoint);
+  const int scale = ScaleIndex(*keypoint);
+  const float radius = options_.pattern_scale * scales_[scale];
   // Every box stays inside [0, cols-1] x [0, rows-1] widened by half a pixel, so bilinear integral samples never
   // read past the last integral column/row.
   if (!(x - radius >= 0.0f && y - radius >= 0.0f && x + radius <= cols - 1 && y + radius <= rows - 1)) return false;
 
   const auto* data = integral.ptr<int32_t>();
   const int stride = static_cast<int>(integral.step1());
-  FieldMeansAt(data, stride, x, y, radius, 1.0f, 0.0f, means);
+  const ScaledField* fields = &scaled_fields_[static_cast<size_t>(scale) * kNumFields];
+  FieldMeansAt(data, stride, x, y, fields, 1.0f, 0.0f, means);
   if (!options_.orientation_normalized) return true;
   // Orientation (paper eq. 3): O = 1/M sum over the long pairs of (I(Pa) - I(Pb)) (Pa - Pb) / |Pa - Pb|, on the
   // upright pattern; 1/M does not change the angle.
@@ -181,7 +244,7 @@ bool FreakPattern::FieldMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, f
     oy += diff * pair.dy;
   }
   const float angle = std::atan2(oy, ox);
-  FieldMeansAt(data, stride, x, y, radius, std::cos(angle), std::sin(angle), means);
+  FieldMeansAt(data, stride, x, y, fields, std::cos(angle), std::sin(angle), means);
   float degrees = angle * static_cast<float>(180.0 / kPi);
   if (degrees < 0.0f) degrees += 360.0f;
   keypoint->angle = degrees;

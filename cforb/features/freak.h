@@ -58,12 +58,20 @@ class FreakPattern {
   // Pattern radius in pixels (the fit margin) for this keypoint.
   float RadiusFor(const cv::KeyPoint& keypoint) const;
 
+  // One field at one pattern scale, in pixels: offset, box half-size and box area (4 half^2), precomputed per
+  // scale so that a keypoint's two passes over the 43 fields only rotate and sample.
+  struct ScaledField {
+    float px, py, half;
+    double area;
+  };
+
  private:
   int ScaleIndex(const cv::KeyPoint& keypoint) const;
 
   FreakOptions options_;
   int num_scales_ = 0;
   std::vector<float> scales_;  // pattern scale factor per index, relative to the reference keypoint size
+  std::vector<ScaledField> scaled_fields_;  // kNumFields per scale index
 };
 
 class Freak : public cv::Feature2D {
