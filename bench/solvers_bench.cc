@@ -60,8 +60,10 @@ void BM_CeresRansacRefinePoints(benchmark::State& state) {
 }
 
 // One Refine() per frame on the K newest frames of a drive, poses perturbed as a frame-to-frame estimate would be.
+// Arg 1: 0 = DENSE_SCHUR (the default), 1 = SPARSE_SCHUR, 2 = ITERATIVE_SCHUR.
 void BM_SlidingWindowBA(benchmark::State& state) {
   const int window = static_cast<int>(state.range(0));
+  const int solver = state.range(1);
   // 1100 points give ~500 observations a frame, about what a bucketed KITTI frontend tracks.
   const testing::SyntheticSequence sequence = testing::MakeSyntheticSequence(40, 1100, 0.5, 5);
   std::vector<std::vector<WindowFrame>> windows;
@@ -78,21 +80,32 @@ void BM_SlidingWindowBA(benchmark::State& state) {
   }
   SlidingWindowOptions options;
   options.window_size = window;
+  options.use_sparse_schur = solver == 1;
+  options.use_iterative_schur = solver == 2;
   const SlidingWindowBA ba(options);
   size_t k = 0;
-  double residuals = 0.0;
+  double residuals = 0.0, points = 0.0;
   for (auto _ : state) {
     const SlidingWindowResult result = ba.Refine(sequence.rig, windows[k++ % windows.size()]);
     residuals += result.num_residuals;
+    points += result.num_points;
     benchmark::DoNotOptimize(result);
   }
   state.counters["residuals"] = benchmark::Counter(residuals, benchmark::Counter::kAvgIterations);
+  state.counters["points"] = benchmark::Counter(points, benchmark::Counter::kAvgIterations);
 }
 
 BENCHMARK(BM_GaussNewtonRansac)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CeresRansac)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CeresRansacRefinePoints)->Arg(100)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_SlidingWindowBA)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond);
+// The cost curve against K (docs/results.md, "Speed"), and the three Schur solvers at K = 5 and 20.
+BENCHMARK(BM_SlidingWindowBA)
+    ->ArgsProduct({{2, 5, 10, 20}, {0}})
+    ->Args({5, 1})
+    ->Args({5, 2})
+    ->Args({20, 1})
+    ->Args({20, 2})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace cforb

@@ -128,6 +128,10 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type =
       PickLinearSolver(options_.use_sparse_schur, &solver_options.sparse_linear_algebra_library_type);
+  if (options_.use_iterative_schur) {
+    solver_options.linear_solver_type = ceres::ITERATIVE_SCHUR;
+    solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
+  }
   solver_options.num_threads = 1;
   solver_options.max_num_iterations = options_.max_iterations;
   solver_options.function_tolerance = options_.function_tolerance;
