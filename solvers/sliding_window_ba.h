@@ -27,9 +27,16 @@ struct WindowFrame {
 struct SlidingWindowOptions {
   int window_size = 5;            // K: how many frames the caller keeps; Refine() uses the frames it is given
   double huber_delta_px = 1.0;    // on the 4-vector of an observation, as in CeresRansac
-  int max_iterations = 10;        // bounds the cost per frame
+  // Bounds the cost per frame. 3, not 10: the window starts from the refined poses of the previous frame and
+  // the frame-to-frame estimate, so the first steps do nearly all the work -- on every shared KITTI clip t_err
+  // moved by at most 0.04 points and r_err by at most 0.001 deg/m against 10 iterations, the synthetic street
+  // not at all, and the window's CPU time fell by about three quarters (docs/results.md, "Speed, issue 15").
+  int max_iterations = 3;
   int min_track_frames = 2;       // a point needs at least this many frames to tie poses together
   bool use_sparse_schur = false;  // SPARSE_SCHUR (for large windows) instead of DENSE_SCHUR
+  // ITERATIVE_SCHUR (conjugate gradients on the reduced camera system, SCHUR_JACOBI preconditioner) instead of a
+  // factorisation; wins over use_sparse_schur when both are set. Measured against DENSE_SCHUR in solvers_bench.
+  bool use_iterative_schur = false;
   // A point is triangulated from its first observation with at least this disparity: below 1 px (~386 m on
   // KITTI) the depth is mostly noise and would start far from its optimum.
   double min_disparity_px = 1.0;
