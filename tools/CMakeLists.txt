@@ -1,7 +1,11 @@
 # Command-line tools: the only place gflags lives.
+# --help / --helpshort of every tool (tool_help.h): its own flags first, grouped, glog's behind --helpfull.
+add_library(cforb_tool_help STATIC tool_help.cc)
+target_include_directories(cforb_tool_help PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(cforb_tool_help PUBLIC gflags)
 function(cforb_add_tool name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE cforb gflags)
+  target_link_libraries(${name} PRIVATE cforb gflags cforb_tool_help)
   install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endfunction()
 # What cforb_run, cforb_compare and cforb_bias share, compiled once. An OBJECT library (not a static one) so every

@@ -15,6 +15,7 @@
 #include "cforb/io/error.h"
 #include "tools/open_datasets.h"
 #include "tools/run_config.h"
+#include "tools/run_flags.h"
 #include "tools/tool_main.h"
 
 DEFINE_double(bias_outlier_px, cforb::MotionBiasOptions().outlier_px,
@@ -42,5 +43,5 @@ int main(int argc, char** argv) {
   return cforb::tools::ToolMain(argc, argv,
                                 "depth bias of the frontend against ground truth.\n"
                                 "  cforb_bias --flagfile=configs/kitti.flags",
-                                [] { return cforb::tools::Run(); });
+                                RunFlagGroups(), [] { return cforb::tools::Run(); });
 }

@@ -225,5 +225,5 @@ int main(int argc, char** argv) {
                                 "runs several cforb_run configurations on the same sequences.\n"
                                 "  cforb_compare --flagfile=configs/kitti.flags "
                                 "--configs=configs/gn.flags,configs/ceres.flags --figure2",
-                                [program] { return cforb::tools::Run(program); });
+                                RunFlagGroups(), [program] { return cforb::tools::Run(program); });
 }

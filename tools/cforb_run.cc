@@ -16,6 +16,7 @@
 #include "tools/open_datasets.h"
 #include "tools/result_writers.h"
 #include "tools/run_config.h"
+#include "tools/run_flags.h"
 #include "tools/tool_main.h"
 
 namespace cforb::tools {
@@ -99,5 +100,5 @@ int main(int argc, char** argv) {
                                 "  cforb_run                                  synthetic street default (rendered "
                                 "once, then cached)\n"
                                 "  cforb_run --flagfile=configs/kitti.flags   KITTI 06 from ../shared/data",
-                                [] { return cforb::tools::Run(); });
+                                RunFlagGroups(), [] { return cforb::tools::Run(); });
 }

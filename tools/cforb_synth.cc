@@ -104,5 +104,11 @@ int Run() {
 int main(int argc, char** argv) {
   return cforb::tools::ToolMain(argc, argv,
                                 "cforb_synth --out=ROOT [--preset=street|indoor] [--layout=kitti|tsukuba] ...",
+                                {{"World and motion", {"preset", "frames", "seed", "frame_step"}},
+                                 {"Output", {"out", "layout", "sequence", "illumination"}},
+                                 {"Images", {"noise", "exposure_change", "right_cu_offset"}},
+                                 {"Hard images",
+                                  {"black_frames", "saturated_frames", "textureless_frames", "heavy_noise_frames",
+                                   "heavy_noise_sigma", "exposure_jump_frame", "exposure_jump_gain"}}},
                                 [] { return Run(); });
 }

@@ -27,6 +27,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "cforb/features/freak.h"
+#include "tools/tool_help.h"
 
 DEFINE_string(data_dir, "/work/shared/data", "data root; every .png under kitti/ and kitti_color/ is used");
 DEFINE_string(output, "freak_pairs.inc", "where to write the pair table");
@@ -101,7 +102,7 @@ class BitColumns {
 
 int main(int argc, char** argv) {
   gflags::SetUsageMessage("Train the FREAK pair table: cforb_train_freak --data_dir=DIR --output=FILE");
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  cforb::tools::ParseToolFlags(&argc, &argv);
 
   std::vector<Test> tests;
   for (int a = 0; a < kNumFields; ++a) {

@@ -92,3 +92,25 @@ DEFINE_int32(solver_seed, 0, "RANSAC seed");
 DEFINE_string(disparity_offset, "auto",
               "the rig's disparity offset, px: auto (self-calibrated while tracking, docs/bias.md) or a fixed value "
               "(0: trust the calibration)");
+
+const std::vector<cforb::tools::FlagGroup>& RunFlagGroups() {
+  static const std::vector<cforb::tools::FlagGroup> groups = {
+      {"Dataset",
+       {"dataset", "root", "sequences", "camera", "max_frames", "tsukuba_fps", "synth_preset", "synth_frames",
+        "synth_seed", "synth_noise", "synth_right_cu_offset"}},
+      {"Output and evaluation",
+       {"out", "jobs", "eval_lengths", "eval_step", "plots"}},
+      {"Odometry",
+       {"solver", "window", "min_correspondences", "min_inliers", "max_translation_m", "max_rotation_deg",
+        "motion_prior"}},
+      {"Frontend",
+       {"detector", "descriptor", "orb_features", "orb_levels", "orb_fast_threshold", "brisk_threshold",
+        "bucket_size", "bucket_max", "max_vertical_px", "max_disparity", "stereo_max_distance", "stereo_ratio",
+        "stereo_mutual", "subpixel_half_window", "temporal_subpixel_half_window", "circular_window",
+        "circular_predicted_window", "circular_max_distance", "parallel_left_right"}},
+      {"Solvers",
+       {"ransac_iterations", "inlier_threshold_px2", "huber_px", "refine_points", "solver_seed",
+        "disparity_offset"}},
+  };
+  return groups;
+}

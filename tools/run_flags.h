@@ -2,7 +2,11 @@
 // The flags cforb_run, cforb_compare and cforb_bias share (defined, with their help texts and defaults, in
 // tools/run_flags.cc). Only tools/run_config.cc reads them to build a RunConfig; a tool that needs one value
 // itself (cforb_compare's --detector override) includes this header instead of re-declaring it.
+#include <vector>
+
 #include <gflags/gflags.h>
+
+#include "tools/tool_help.h"
 
 // Dataset.
 DECLARE_string(dataset);
@@ -61,3 +65,6 @@ DECLARE_double(huber_px);
 DECLARE_bool(refine_points);
 DECLARE_int32(solver_seed);
 DECLARE_string(disparity_offset);
+
+// Their groups for --help (tools/tool_help.h), in the order of the definitions.
+const std::vector<cforb::tools::FlagGroup>& RunFlagGroups();

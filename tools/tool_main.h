@@ -3,16 +3,21 @@
 // "error: ..." line with exit status 1 (the project's bad-input rule: InputError messages name the file and line).
 #include <cstdio>
 #include <exception>
+#include <vector>
 
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 
+#include "tools/tool_help.h"
+
 namespace cforb::tools {
 
+// `groups` titles the flags shared from other files for --help (tools/tool_help.h); the tool's own are listed
+// first without being named here.
 template <typename RunFn>
-int ToolMain(int argc, char** argv, const char* usage, RunFn run) {
+int ToolMain(int argc, char** argv, const char* usage, const std::vector<FlagGroup>& groups, RunFn run) {
   gflags::SetUsageMessage(usage);
-  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  ParseToolFlags(&argc, &argv, groups);
   FLAGS_logtostderr = true;
   google::InitGoogleLogging(argv[0]);
   if (argc > 1) {
@@ -25,6 +30,11 @@ int ToolMain(int argc, char** argv, const char* usage, RunFn run) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;
   }
+}
+
+template <typename RunFn>
+int ToolMain(int argc, char** argv, const char* usage, RunFn run) {
+  return ToolMain(argc, argv, usage, {}, run);
 }
 
 }  // namespace cforb::tools

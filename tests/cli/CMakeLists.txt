@@ -23,3 +23,10 @@ target_compile_definitions(hard_street_guard_test PRIVATE CFORB_CONFIGS_DIR="${P
 if(TARGET cforb_run)
   add_dependencies(hard_street_guard_test cforb_run)
 endif()
+# --help / --helpshort of every tool: own flags first, grouped, with defaults; logging behind --helpfull.
+cforb_add_test(help_test SOURCES help_test.cc LIBS cforb)
+foreach(tool cforb_run cforb_compare cforb_bias cforb_eval cforb_synth cforb_train_freak)
+  if(TARGET ${tool})
+    add_dependencies(help_test ${tool})
+  endif()
+endforeach()
