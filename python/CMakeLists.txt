@@ -19,5 +19,5 @@ if(CFORB_BUILD_TESTS)
   # tests/python/run_tests.py fails when nothing was collected, so a broken discovery cannot pass silently.
   add_test(NAME python_bindings COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/python/run_tests.py)
   set_tests_properties(python_bindings PROPERTIES LABELS python
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CFORB_TOOLS_DIR=${CMAKE_BINARY_DIR}/tools;CFORB_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;CFORB_TOOLS_DIR=${CMAKE_BINARY_DIR}/tools;CFORB_SOURCE_DIR=${PROJECT_SOURCE_DIR};CFORB_TEXTURE_CACHE_DIR=${CFORB_TEXTURE_CACHE_DIR}")
 endif()

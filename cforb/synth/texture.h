@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -44,8 +45,14 @@ class MipTexture {
 };
 
 MipTexture MakeDeadLeavesTexture(const DeadLeavesParams& params, uint64_t seed);
+// The same texture, with the drawn shapes (the costly part) kept in a file under `cache_dir` keyed by the
+// parameters and seed: read when present and valid, otherwise drawn and written (to a temporary name, then
+// renamed, so concurrent processes never read half a file). A cache that cannot be written only costs time.
+MipTexture DiskCachedDeadLeavesTexture(const DeadLeavesParams& params, uint64_t seed, const std::string& cache_dir);
 // The same texture, generated once per process and shared (textures dominate world construction time, and
-// tests build several worlds with the same seed). Thread-safe.
+// tests build several worlds with the same seed). Thread-safe. When the environment variable
+// CFORB_TEXTURE_CACHE_DIR names a folder (the test suite sets it), the drawn shapes are also kept there across
+// processes (DiskCachedDeadLeavesTexture); the texture is bit-identical either way.
 std::shared_ptr<const MipTexture> CachedDeadLeavesTexture(const DeadLeavesParams& params, uint64_t seed);
 
 // Inline: texture lookups are the renderer's innermost loop.
