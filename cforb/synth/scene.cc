@@ -130,6 +130,43 @@ struct GBuffer {
   cv::Mat1i surface;  // Primitive::surface of that, -1 for sky: anti-aliasing runs where it changes
 };
 
+// Narrows [*u_begin, *u_end] on one row to the pixels that can pass Inside(), so a triangle does not test the
+// empty half of its bounding box. For a hit at depth t > 0, edge k holds when K + t P(u) >= 0 (K the edge
+// constant plus the slack, P linear in u); with 1/t = D(u) / num that is linear in u: alpha + beta u >= 0.
+// Relaxed by 1e-5 of the magnitudes summed in it (the per-pixel test in floats errs by ~1e-7 of them) and padded
+// by 2 px, the span holds every pixel that passes; each pixel in it still takes the exact test, so the image is
+// the same as with the whole box. Returns false for an empty row.
+bool EdgeSpan(const ViewPrim& vp, float den_row, float ex_row, float ey_row, int* u_begin, int* u_end) {
+  constexpr double kPadPx = 2.0;
+  constexpr double kRelativeTolerance = 1e-5;
+  if (vp.num_edges == 0 || vp.disc_r2 > 0.0f || vp.num == 0.0f) return true;
+  const double u_scale = std::max(std::abs(*u_begin), std::abs(*u_end)) + 1.0;
+  const double inv_num = 1.0 / vp.num;
+  double lo = *u_begin, hi = *u_end;
+  for (int k = 0; k < vp.num_edges; ++k) {
+    const double a = vp.edges[3 * k], b = vp.edges[3 * k + 1], c = vp.edges[3 * k + 2];
+    const double constant = a * vp.cx + b * vp.cy + c + kEdgeSlackM;
+    const double constant_size = std::abs(a * vp.cx) + std::abs(b * vp.cy) + std::abs(c) + kEdgeSlackM;
+    const double alpha = constant * den_row * inv_num + a * ex_row + b * ey_row;
+    const double beta = constant * vp.den_u * inv_num + a * vp.ex_u + b * vp.ey_u;
+    const double size = constant_size * std::abs(den_row * inv_num) + std::abs(a * ex_row) + std::abs(b * ey_row) +
+                        u_scale * (constant_size * std::abs(vp.den_u * inv_num) + std::abs(a * vp.ex_u) +
+                                   std::abs(b * vp.ey_u));
+    const double bound = -(alpha + kRelativeTolerance * size);  // alpha + beta u >= -tolerance: beta u >= bound
+    if (beta > 0.0) {
+      lo = std::max(lo, bound / beta - kPadPx);
+    } else if (beta < 0.0) {
+      hi = std::min(hi, bound / beta + kPadPx);
+    } else if (bound > 0.0) {
+      return false;
+    }
+  }
+  if (!(lo <= hi)) return false;
+  *u_begin = std::max(*u_begin, static_cast<int>(std::floor(lo)));
+  *u_end = std::min(*u_end, static_cast<int>(std::ceil(hi)));
+  return *u_begin <= *u_end;
+}
+
 void Rasterize(const std::vector<ViewPrim>& prims, GBuffer* g) {
   for (int p = 0; p < static_cast<int>(prims.size()); ++p) {
     const ViewPrim& vp = prims[p];
@@ -139,8 +176,10 @@ void Rasterize(const std::vector<ViewPrim>& prims, GBuffer* g) {
       const float den_row = vp.den0 + fv * vp.den_v;
       const float ex_row = vp.ex0 + fv * vp.ex_v;
       const float ey_row = vp.ey0 + fv * vp.ey_v;
+      int u_begin = vp.u_lo, u_end = vp.u_hi;
+      if (!EdgeSpan(vp, den_row, ex_row, ey_row, &u_begin, &u_end)) continue;
       float* depth = g->depth[v];
-      for (int u = vp.u_lo; u <= vp.u_hi; ++u) {
+      for (int u = u_begin; u <= u_end; ++u) {
         const float fu = static_cast<float>(u);
         const float den = den_row + fu * vp.den_u;
         const float t = vp.num / den;
@@ -177,6 +216,17 @@ class Shader {
     up_r0_ = static_cast<float>(scene.up_in_world.dot(rays.r0));
     up_du_ = static_cast<float>(scene.up_in_world.dot(rays.du));
     up_dv_ = static_cast<float>(scene.up_in_world.dot(rays.dv));
+    // The ray through (u, v) has length sqrt(1 + a(u)^2 + b(v)^2), a = (u - cu) / f, b = (v - cv) / f: its column
+    // part once per column (and sub-pixel column) instead of two divisions per ray, summed in the original
+    // order (1 + a^2) + b^2 so the result is the same float.
+    column_norm2_.resize(view.width);
+    sub_column_norm2_.resize(3 * view.width);
+    for (int u = 0; u < view.width; ++u) {
+      column_norm2_[u] = ColumnNorm2(static_cast<float>(u));
+      for (int sx = -1; sx <= 1; ++sx) {
+        sub_column_norm2_[3 * u + sx + 1] = ColumnNorm2(static_cast<float>(u) + static_cast<float>(sx) / 3.0f);
+      }
+    }
   }
 
   // Radiance of a hit on `vp` at plane coordinates (x, y), depth t, den = n . ray, ray length `ray_norm`.
@@ -198,16 +248,27 @@ class Shader {
     return scene_.sky_horizon + scene_.sky_zenith_gain * elevation;
   }
 
-  float RayNorm(float fu, float fv) const {
-    const float a = (fu - static_cast<float>(view_.cu)) / static_cast<float>(view_.f);
+  // The ray's length at a pixel centre (u, v), given RowNorm2(v), and at SuperSample()'s sub-pixel
+  // (u + sx / 3, fv) given RowNorm2(fv).
+  float PixelRayNorm(int u, float row_norm2) const { return std::sqrt(column_norm2_[u] + row_norm2); }
+  float SubPixelRayNorm(int u, int sx, float row_norm2) const {
+    return std::sqrt(sub_column_norm2_[3 * u + sx + 1] + row_norm2);
+  }
+  float RowNorm2(float fv) const {
     const float b = (fv - static_cast<float>(view_.cv)) / static_cast<float>(view_.f);
-    return std::sqrt(1.0f + a * a + b * b);
+    return b * b;
   }
 
  private:
+  float ColumnNorm2(float fu) const {
+    const float a = (fu - static_cast<float>(view_.cu)) / static_cast<float>(view_.f);
+    return 1.0f + a * a;
+  }
+
   const Scene& scene_;
   const PinholeView& view_;
   float up_r0_, up_du_, up_dv_;
+  std::vector<float> column_norm2_, sub_column_norm2_;
 };
 
 std::vector<ViewPrim> PrepareAll(const Scene& scene, const std::vector<int>& candidates, const PinholeView& view,
@@ -250,10 +311,11 @@ float SuperSample(const std::vector<ViewPrim>& prims, const GBuffer& g, const Sh
   }
   float sum = 0.0f;
   for (int sy = -1; sy <= 1; ++sy) {
+    const float fv = static_cast<float>(v) + static_cast<float>(sy) / 3.0f;
+    const float row_norm2 = shader.RowNorm2(fv);
     for (int sx = -1; sx <= 1; ++sx) {
       const float fu = static_cast<float>(u) + static_cast<float>(sx) / 3.0f;
-      const float fv = static_cast<float>(v) + static_cast<float>(sy) / 3.0f;
-      const float ray_norm = shader.RayNorm(fu, fv);
+      const float ray_norm = shader.SubPixelRayNorm(u, sx, row_norm2);
       float best_t = std::numeric_limits<float>::infinity(), best_x = 0, best_y = 0, best_den = 0;
       int best = -1;
       for (int c = 0; c < num_cand; ++c) {
@@ -358,8 +420,13 @@ void RenderRadiance(const Scene& scene, const std::vector<int>& candidates, cons
     const int* sf = g.surface[v];
     const int* sf_below = g.surface[std::min(v + 1, h - 1)];
     const int* sf_above = g.surface[std::max(v - 1, 0)];
+    const float* depth = g.depth[v];
+    const float* x = g.x[v];
+    const float* y = g.y[v];
+    const float* den = g.den[v];
     float* out = (*radiance)[v];
     const float fv = static_cast<float>(v);
+    const float row_norm2 = shader.RowNorm2(fv);
     for (int u = 0; u < w; ++u) {
       const int p = id[u];
       const int q = sf[u];
@@ -372,9 +439,9 @@ void RenderRadiance(const Scene& scene, const std::vector<int>& candidates, cons
 #endif
         out[u] = SuperSample(prims, g, shader, u, v, w, h);
       } else if (p < 0) {
-        out[u] = shader.Sky(fu, fv, shader.RayNorm(fu, fv));
+        out[u] = shader.Sky(fu, fv, shader.PixelRayNorm(u, row_norm2));
       } else {
-        out[u] = shader.Surface(prims[p], g.x(v, u), g.y(v, u), g.depth(v, u), g.den(v, u), shader.RayNorm(fu, fv));
+        out[u] = shader.Surface(prims[p], x[u], y[u], depth[u], den[u], shader.PixelRayNorm(u, row_norm2));
       }
     }
   }

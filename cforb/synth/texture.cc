@@ -38,8 +38,8 @@ double SampleRadius(double rmin, double rmax, std::mt19937_64& rng) {
 }  // namespace
 
 MipTexture::MipTexture(const cv::Mat1f& level0) {
-  if (level0.rows != level0.cols || !IsPowerOfTwo(level0.cols)) {
-    throw std::invalid_argument("MipTexture: level 0 must be square with a power-of-two side");
+  if (level0.rows != level0.cols || !IsPowerOfTwo(level0.cols) || level0.cols > (1 << 14)) {
+    throw std::invalid_argument("MipTexture: level 0 must be square with a power-of-two side of at most 2^14");
   }
   levels_.push_back(level0.clone());
   // 2x2 box averages keep the texture exactly tileable at every level (the side stays a power of two).
@@ -49,6 +49,8 @@ MipTexture::MipTexture(const cv::Mat1f& level0) {
                cv::INTER_AREA);
     levels_.push_back(next);
   }
+  num_levels_ = static_cast<int>(levels_.size());
+  max_lod_ = static_cast<float>(levels_.size() - 1);
 }
 
 namespace {

@@ -32,7 +32,7 @@ class MipTexture {
   explicit MipTexture(const cv::Mat1f& level0);  // level0 must be square with a power-of-two side
 
   int Size() const { return levels_.empty() ? 0 : levels_[0].cols; }
-  int NumLevels() const { return static_cast<int>(levels_.size()); }
+  int NumLevels() const { return num_levels_; }
   const cv::Mat1f& Level(int i) const { return levels_[i]; }
 
   // Trilinear lookup at level-0 texel coordinates (s, t) (texel centres at i + 0.5) and level of detail `lod`
@@ -42,6 +42,9 @@ class MipTexture {
  private:
   float Bilinear(int level, float s, float t) const;
   std::vector<cv::Mat1f> levels_;
+  // levels_.size() and its float, kept because Sample() runs once or twice per rendered pixel.
+  int num_levels_ = 0;
+  float max_lod_ = 0.0f;
 };
 
 MipTexture MakeDeadLeavesTexture(const DeadLeavesParams& params, uint64_t seed);
@@ -83,12 +86,16 @@ inline float MipTexture::Bilinear(int level, float s, float t) const {
   return top + ay * (bottom - top);
 }
 
+// 1 / 2^level, exact: a table instead of a division per lookup.
+constexpr float kInverseTexelScale[13] = {1.0f,          0.5f,           0.25f,          0.125f,      0.0625f,
+                                          0.03125f,      0.015625f,      0.0078125f,     0.00390625f, 0.001953125f,
+                                          0.0009765625f, 0.00048828125f, 0.000244140625f};
+
 inline float MipTexture::Sample(float s, float t, float lod) const {
-  const float max_lod = static_cast<float>(levels_.size() - 1);
-  lod = std::min(std::max(lod, 0.0f), max_lod);
-  const int level = std::min(static_cast<int>(lod), static_cast<int>(levels_.size()) - 1);
+  lod = std::min(std::max(lod, 0.0f), max_lod_);
+  const int level = std::min(static_cast<int>(lod), num_levels_ - 1);
   const float frac = lod - static_cast<float>(level);
-  const float scale = 1.0f / static_cast<float>(1 << level);
+  const float scale = kInverseTexelScale[level];
   const float v0 = Bilinear(level, s * scale, t * scale);
   if (frac <= 0.0f || level + 1 >= NumLevels()) return v0;
   const float v1 = Bilinear(level + 1, s * scale * 0.5f, t * scale * 0.5f);
