@@ -93,13 +93,15 @@ DEFINE_string(disparity_offset, "auto",
               "the rig's disparity offset, px: auto (self-calibrated while tracking, docs/bias.md) or a fixed value "
               "(0: trust the calibration)");
 
+// A name not defined in this build is skipped, and a shared flag no group names is still listed (under
+// "run_flags flags", which tests/cli/help_test.cc refuses): add new flags here.
 const std::vector<cforb::tools::FlagGroup>& RunFlagGroups() {
   static const std::vector<cforb::tools::FlagGroup> groups = {
       {"Dataset",
-       {"dataset", "root", "sequences", "camera", "max_frames", "tsukuba_fps", "synth_preset", "synth_frames",
-        "synth_seed", "synth_noise", "synth_right_cu_offset"}},
+       {"dataset", "root", "sequences", "camera", "max_frames", "tsukuba_fps", "calibration", "folder_fps",
+        "rectify_alpha", "synth_preset", "synth_frames", "synth_seed", "synth_noise", "synth_right_cu_offset"}},
       {"Output and evaluation",
-       {"out", "jobs", "eval_lengths", "eval_step", "plots"}},
+       {"out", "jobs", "eval_lengths", "eval_step", "plots", "overwrite", "resource_every"}},
       {"Odometry",
        {"solver", "window", "min_correspondences", "min_inliers", "max_translation_m", "max_rotation_deg",
         "motion_prior"}},
