@@ -348,5 +348,5 @@ int main(int argc, char** argv) {
                                 "a grid of cforb_run flag values, run here or as a job list, pooled.\n"
                                 "  cforb_sweep --grid=\"huber_px=0.5,1,2;window=0,5\" "
                                 "--datasets=configs/synthetic.flags,configs/kitti.flags --jobs=2 --out=results/sweep",
-                                [] { return cforb::tools::Run(); });
+                                RunFlagGroups(), [] { return cforb::tools::Run(); });
 }

@@ -43,10 +43,12 @@ cforb_add_test(sweep_cli_test SOURCES sweep_cli_test.cc LIBS cforb)
 foreach(tool cforb_sweep cforb_run)
   if(TARGET ${tool})
     add_dependencies(sweep_cli_test ${tool})
+  endif()
+endforeach()
 
 # --help / --helpshort of every tool: own flags first, grouped, with defaults; logging behind --helpfull.
 cforb_add_test(help_test SOURCES help_test.cc LIBS cforb)
-foreach(tool cforb_run cforb_compare cforb_bias cforb_eval cforb_synth cforb_train_freak)
+foreach(tool cforb_run cforb_compare cforb_bias cforb_eval cforb_synth cforb_sweep cforb_train_freak)
   if(TARGET ${tool})
     add_dependencies(help_test ${tool})
   endif()

@@ -40,7 +40,7 @@ TEST_P(HelpTest, HelpAndHelpshortListTheToolFlagsAndHideLogging) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Tools, HelpTest,
-                         ::testing::Values("cforb_compare", "cforb_bias", "cforb_eval", "cforb_synth",
+                         ::testing::Values("cforb_compare", "cforb_bias", "cforb_eval", "cforb_synth", "cforb_sweep",
                                            "cforb_train_freak"));
 
 TEST(HelpGroupsTest, RunListsTheSharedFlagsInTheirGroupsWithDefaults) {
