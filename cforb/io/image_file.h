@@ -9,4 +9,7 @@ namespace cforb::io_internal {
 
 cv::Mat ReadGrayImage(const std::string& path);
 
+// The same, and an InputError "image is WxH, <expected_by> WxH" unless it is width x height.
+cv::Mat ReadGrayImageOfSize(const std::string& path, int width, int height, const std::string& expected_by);
+
 }  // namespace cforb::io_internal

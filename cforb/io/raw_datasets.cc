@@ -19,8 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string SizeText(int width, int height) { return std::to_string(width) + "x" + std::to_string(height); }
-
 // Exact decimal seconds of a nanosecond timestamp (a double would print 1.4e18 ns with noise in the last digits).
 std::string Seconds(int64_t ns) {
   char text[40];
@@ -61,14 +59,8 @@ class RectifiedSequence : public StereoSequence {
 
  private:
   cv::Mat LoadRaw(const std::string& path) const {
-    cv::Mat image = io_internal::ReadGrayImage(path);
     const CameraIntrinsics& raw = rectifier_.Raw().left;
-    if (image.cols != raw.width || image.rows != raw.height) {
-      ThrowInputError(path, 0,
-                      "image is " + SizeText(image.cols, image.rows) + ", the calibration says " +
-                          SizeText(raw.width, raw.height));
-    }
-    return image;
+    return io_internal::ReadGrayImageOfSize(path, raw.width, raw.height, "the calibration says");
   }
 
   std::string name_;
@@ -156,12 +148,7 @@ fs::path EurocMav0(const std::string& root) {
 // First image of each side decides nothing (the calibration fixes the size) but is checked at open time, so a
 // wrong-size dataset fails before any work.
 void CheckFirstImage(const std::string& path, const CameraIntrinsics& camera) {
-  const cv::Mat image = io_internal::ReadGrayImage(path);
-  if (image.cols != camera.width || image.rows != camera.height) {
-    ThrowInputError(path, 0,
-                    "image is " + SizeText(image.cols, image.rows) + ", the calibration says " +
-                        SizeText(camera.width, camera.height));
-  }
+  io_internal::ReadGrayImageOfSize(path, camera.width, camera.height, "the calibration says");
 }
 
 const char* const kImageExtensions[] = {".png", ".jpg", ".jpeg", ".pgm", ".ppm", ".bmp", ".tif", ".tiff"};

@@ -126,13 +126,7 @@ class FolderStereoSequence : public StereoSequence {
 
  private:
   cv::Mat LoadChecked(const std::string& path) const {
-    cv::Mat image = ReadGray(path);
-    if (image.cols != calibration_.width || image.rows != calibration_.height) {
-      ThrowInputError(path, 0,
-                      "image is " + SizeText(image.cols, image.rows) + ", expected " +
-                          SizeText(calibration_.width, calibration_.height));
-    }
-    return image;
+    return io_internal::ReadGrayImageOfSize(path, calibration_.width, calibration_.height, "expected");
   }
 
   std::string name_;
@@ -275,5 +269,14 @@ std::unique_ptr<StereoSequence> OpenTsukubaSequence(const std::string& root, con
 namespace cforb::io_internal {
 
 cv::Mat ReadGrayImage(const std::string& path) { return ReadGray(path); }
+
+cv::Mat ReadGrayImageOfSize(const std::string& path, int width, int height, const std::string& expected_by) {
+  cv::Mat image = ReadGray(path);
+  if (image.cols != width || image.rows != height) {
+    ThrowInputError(path, 0, "image is " + SizeText(image.cols, image.rows) + ", " + expected_by + " " +
+                                 SizeText(width, height));
+  }
+  return image;
+}
 
 }  // namespace cforb::io_internal

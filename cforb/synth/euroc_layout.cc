@@ -11,9 +11,13 @@
 
 #include "cforb/io/error.h"
 #include "cforb/io/text_file.h"
+#include "cforb/synth/output_files.h"
 
 namespace cforb {
 namespace {
+
+using synth_internal::MakeDir;
+using synth_internal::WritePng;
 
 namespace fs = std::filesystem;
 constexpr double kDegToRad = M_PI / 180.0;
@@ -25,21 +29,6 @@ Eigen::Matrix3d FromRotationVectorDeg(const Eigen::Vector3d& deg) {
   return Eigen::AngleAxisd(angle, deg.normalized()).toRotationMatrix();
 }
 
-void MakeDir(const fs::path& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) ThrowInputError(dir.string(), 0, "cannot create folder");
-}
-
-void WritePng(const fs::path& path, const cv::Mat& image) {
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path.string(), image, {cv::IMWRITE_PNG_COMPRESSION, 1});
-  } catch (const cv::Exception&) {
-    ok = false;
-  }
-  if (!ok) ThrowInputError(path.string(), 0, "cannot write image");
-}
 
 // For every raw pixel, where the rendered camera sees the same ray: undistort (iterated to 1e-12, the default
 // 5 iterations of cv::undistortPoints leave ~0.1 px at the corners), rotate into the rendered camera, project.

@@ -13,10 +13,14 @@
 #include "cforb/io/kitti_calib.h"
 #include "cforb/io/tsukuba.h"
 #include "cforb/synth/builder.h"
+#include "cforb/synth/output_files.h"
 #include "cforb/synth/scene.h"
 
 namespace cforb {
 namespace {
+
+using synth_internal::MakeDir;
+using synth_internal::WritePng;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kFrameDt = 0.1;  // 10 Hz, as KITTI
@@ -61,23 +65,6 @@ uint64_t MixSeed(uint64_t a, uint64_t b) {
   return z ^ (z >> 31);
 }
 
-void MakeDir(const std::filesystem::path& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec || !std::filesystem::is_directory(dir)) {
-    ThrowInputError(dir.string(), 0, "cannot create folder" + (ec ? ": " + ec.message() : std::string()));
-  }
-}
-
-void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path.string(), image, {cv::IMWRITE_PNG_COMPRESSION, 1});
-  } catch (const cv::Exception&) {
-    ok = false;
-  }
-  if (!ok) ThrowInputError(path.string(), 0, "cannot write image");
-}
 
 }  // namespace
 
@@ -317,3 +304,25 @@ void WriteTsukubaLayout(const SyntheticWorld& world, const std::string& root, co
 }
 
 }  // namespace cforb
+
+namespace cforb::synth_internal {
+
+void MakeDir(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir)) {
+    ThrowInputError(dir.string(), 0, "cannot create folder" + (ec ? ": " + ec.message() : std::string()));
+  }
+}
+
+void WritePng(const std::filesystem::path& path, const cv::Mat& image) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path.string(), image, {cv::IMWRITE_PNG_COMPRESSION, 1});
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  if (!ok) ThrowInputError(path.string(), 0, "cannot write image");
+}
+
+}  // namespace cforb::synth_internal

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <Eigen/Geometry>
+#include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -72,6 +73,13 @@ inline void WriteTinyEuroc(const std::string& root, const TinyEuroc& tiny) {
   right.distortion = {-0.09, 0.012, -1e-4, 2e-4};
   WriteCameraFolder(mav0 / "cam1", EurocCamera{right, tiny.body_from_cam0 * tiny.right_from_left.inverse()},
                     tiny.right_ns);
+}
+
+// An error message is one line naming `file` and saying `what`.
+inline void ExpectOneLine(const std::string& message, const std::string& file, const std::string& what) {
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  EXPECT_NE(message.find(file), std::string::npos) << message;
+  EXPECT_NE(message.find(what), std::string::npos) << message;
 }
 
 }  // namespace cforb::testing

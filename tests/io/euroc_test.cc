@@ -18,6 +18,7 @@ namespace cforb {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::ExpectOneLine;
 using testing::TinyEuroc;
 
 // Body motion with constant angular and linear velocity: slerp and linear interpolation between any two samples
@@ -65,12 +66,6 @@ std::string OpenError(const std::string& root) {
     return e.what();
   }
   return "";
-}
-
-void ExpectOneLine(const std::string& message, const std::string& file, const std::string& what) {
-  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-  EXPECT_NE(message.find(file), std::string::npos) << message;
-  EXPECT_NE(message.find(what), std::string::npos) << message;
 }
 
 TEST(EurocSequence, GroundTruthFromBodyPosesIsTheCameraTrajectory) {

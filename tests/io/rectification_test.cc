@@ -14,31 +14,11 @@
 #include "cforb/synth/euroc_layout.h"
 #include "cforb/synth/synthetic_world.h"
 #include "solvers/stereo_rig.h"
+#include "tests/testing/marker_centroid.h"
 #include "tests/testing/test_data.h"
 
 namespace cforb {
 namespace {
-
-struct Found {
-  double u = 0.0, v = 0.0, area = 0.0;
-};
-
-// Coverage = (bright - dark) / 255, as in tests/synth/geometry_test.cc: the disc alone, whatever lies behind it.
-Found Centroid(const cv::Mat& bright, const cv::Mat& dark, double u0, double v0, int half) {
-  Found found;
-  double su = 0.0, sv = 0.0;
-  for (int v = static_cast<int>(v0) - half; v <= static_cast<int>(v0) + half; ++v) {
-    for (int u = static_cast<int>(u0) - half; u <= static_cast<int>(u0) + half; ++u) {
-      if (u < 0 || v < 0 || u >= bright.cols || v >= bright.rows) continue;
-      const double a = (bright.at<uint8_t>(v, u) - dark.at<uint8_t>(v, u)) / 255.0;
-      found.area += a;
-      su += a * u;
-      sv += a * v;
-    }
-  }
-  if (found.area > 0.0) found.u = su / found.area, found.v = sv / found.area;
-  return found;
-}
 
 TEST(Rectification, SyntheticMarkersLandOnTheirIdealRectifiedProjections) {
   const int frame = 1;
@@ -81,8 +61,8 @@ TEST(Rectification, SyntheticMarkersLandOnTheirIdealRectifiedProjections) {
     const Eigen::Vector3d x = rect_from_rendered * p;
     double uv_left[2], uv_right[2];
     ProjectStereo(rig, x.data(), uv_left, uv_right);
-    const Found left = Centroid(b.left, d.left, uv_left[0], uv_left[1], 12);
-    const Found right = Centroid(b.right, d.right, uv_right[0], uv_right[1], 12);
+    const testing::MarkerCentroid left = testing::FindMarker(b.left, d.left, uv_left[0], uv_left[1], 12);
+    const testing::MarkerCentroid right = testing::FindMarker(b.right, d.right, uv_right[0], uv_right[1], 12);
     ASSERT_GT(left.area, 50.0) << "marker not visible in the rectified left image: " << p.transpose();
     ASSERT_GT(right.area, 50.0) << "marker not visible in the rectified right image: " << p.transpose();
     max_left = std::max(max_left, std::hypot(left.u - uv_left[0], left.v - uv_left[1]));

@@ -19,6 +19,7 @@ namespace cforb {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::ExpectOneLine;
 
 // The tiny EuRoC folder's images copied into ROOT/left, ROOT/right, and its calibration.
 RawStereoCalibration MakeFolderFromEuroc(const std::string& euroc_root, const std::string& root) {
@@ -113,12 +114,6 @@ std::string FolderError(const std::string& root, const std::string& calibration 
     return e.what();
   }
   return "";
-}
-
-void ExpectOneLine(const std::string& message, const std::string& file, const std::string& what) {
-  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
-  EXPECT_NE(message.find(file), std::string::npos) << message;
-  EXPECT_NE(message.find(what), std::string::npos) << message;
 }
 
 // An OpenCV calibration file as cv::FileStorage writes it, with `key`'s entry replaced (or dropped when empty).

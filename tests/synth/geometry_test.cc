@@ -9,32 +9,10 @@
 
 #include "cforb/synth/synthetic_world.h"
 #include "solvers/stereo_rig.h"
+#include "tests/testing/marker_centroid.h"
 
 namespace cforb {
 namespace {
-
-struct Found {
-  double u = 0.0, v = 0.0;
-  double area = 0.0;  // pixels covered (sum of coverage)
-};
-
-// Coverage of a marker = (image with the disc at 255 - image with it at 0) / 255: exactly the disc's
-// anti-aliased coverage, whatever texture lies behind it.
-Found Centroid(const cv::Mat& bright, const cv::Mat& dark, double u0, double v0, int half) {
-  Found found;
-  double su = 0.0, sv = 0.0;
-  for (int v = static_cast<int>(v0) - half; v <= static_cast<int>(v0) + half; ++v) {
-    for (int u = static_cast<int>(u0) - half; u <= static_cast<int>(u0) + half; ++u) {
-      if (u < 0 || v < 0 || u >= bright.cols || v >= bright.rows) continue;
-      const double a = (bright.at<uint8_t>(v, u) - dark.at<uint8_t>(v, u)) / 255.0;
-      found.area += a;
-      su += a * u;
-      sv += a * v;
-    }
-  }
-  if (found.area > 0.0) found.u = su / found.area, found.v = sv / found.area;
-  return found;
-}
 
 struct Errors {
   double max_left = 0.0, max_right = 0.0, max_row = 0.0;
@@ -71,8 +49,8 @@ Errors CheckMarkers(SynthPreset preset, int frame, const std::vector<Eigen::Vect
     double uv_left[2], uv_right[2];
     ProjectStereo(rig, p.data(), uv_left, uv_right);
     uv_right[0] += right_cu_offset;
-    const Found left = Centroid(bright_left, dark_left, uv_left[0], uv_left[1], 10);
-    const Found right = Centroid(bright_right, dark_right, uv_right[0], uv_right[1], 10);
+    const testing::MarkerCentroid left = testing::FindMarker(bright_left, dark_left, uv_left[0], uv_left[1], 10);
+    const testing::MarkerCentroid right = testing::FindMarker(bright_right, dark_right, uv_right[0], uv_right[1], 10);
     // Found and unoccluded: a disc facing the camera at angle alpha off the optical axis covers
     // pi r^2 / cos(alpha) pixels (solid angle pi rho^2 / D^2, f^2 / cos^3(alpha) pixels per steradian).
     const double area = M_PI * radius_px * radius_px * p.norm() / p.z();
