@@ -272,6 +272,11 @@ SequenceResult RunOneSequence(const RunConfig& config, const StereoSequence& seq
     StereoOdometry odometry(config.odometry, sequence.Calibration().rig);
     const std::vector<double>& timestamps = sequence.Timestamps();
     std::vector<double> ms_total;
+    // Sized once for the sequence: grown by doubling, these per-frame vectors (~0.35 kB a frame) made resident
+    // memory step up by ~1 MB at frames 2,048 and 4,096 of the soak (docs/results.md).
+    ms_total.reserve(frames);
+    result.world_from_cam.reserve(frames);
+    result.stats.reserve(frames);
     const double period = MedianPeriod(timestamps);
     StereoFrame previous;
     bool checked_swap = false;
