@@ -21,6 +21,12 @@
 DEFINE_double(bias_outlier_px, cforb::MotionBiasOptions().outlier_px,
               "residuals above this (px) are counted as outliers and left out of the statistics");
 
+DEFINE_int32(bias_first_frame, cforb::MotionBiasOptions().first_frame,
+             "frames before this one are tracked but not measured (KITTI 06: 12, its ground truth is extrapolated "
+             "before)");
+DEFINE_int32(bias_columns, cforb::MotionBiasOptions().column_bins, "image columns of the binned tables");
+DEFINE_int32(bias_rows, cforb::MotionBiasOptions().row_bins, "image rows of the rotation-influence grid");
+
 namespace cforb::tools {
 namespace {
 
@@ -28,6 +34,9 @@ int Run() {
   const RunConfig config = ConfigFromFlags();
   MotionBiasOptions options;
   options.outlier_px = FLAGS_bias_outlier_px;
+  options.first_frame = FLAGS_bias_first_frame;
+  options.column_bins = FLAGS_bias_columns;
+  options.row_bins = FLAGS_bias_rows;
   for (const auto& sequence : OpenSequences(config)) {
     std::cout << "## " << config.dataset << " " << sequence->Name() << "\n\n"
               << MeasureFrontendBias(*sequence, config.odometry.frontend, options, config.max_frames).Markdown()

@@ -76,7 +76,9 @@ DEFINE_bool(motion_prior, kDefaults.use_motion_prior,
 // Frontend.
 DEFINE_string(detector, DetectorName(kFrontend.extractor.detector), "keypoint detector: orb | brisk");
 DEFINE_string(descriptor, DescriptorName(kFrontend.extractor.descriptor), "descriptor: freak | orb");
-DEFINE_int32(orb_features, kFrontend.extractor.orb_features, "ORB keypoints detected before bucketing");
+DEFINE_int32(orb_features, kFrontend.extractor.orb_features,
+             "ORB keypoints kept before bucketing, the strongest over the whole image (0: every corner, bucketing "
+             "alone chooses)");
 DEFINE_int32(orb_levels, kFrontend.extractor.orb_levels, "ORB pyramid levels");
 DEFINE_int32(orb_fast_threshold, kFrontend.extractor.orb_fast_threshold, "ORB FAST threshold");
 DEFINE_int32(brisk_threshold, kFrontend.extractor.brisk_threshold, "BRISK detection threshold");

@@ -11,7 +11,7 @@ MotionBiasReport MeasureFrontendBias(const StereoSequence& sequence, const Front
   const std::optional<Trajectory> truth = sequence.GroundTruth();
   if (!truth) throw std::invalid_argument("sequence " + sequence.Name() + " has no ground truth to measure against");
   const StereoCalibration& calibration = sequence.Calibration();
-  MotionBiasAccumulator accumulator(bias_options, calibration.rig, calibration.width);
+  MotionBiasAccumulator accumulator(bias_options, calibration.rig, calibration.width, calibration.height);
   StereoFrontend frontend(frontend_options, calibration.rig);
   const int frames = max_frames > 0 ? std::min(max_frames, sequence.NumFrames()) : sequence.NumFrames();
   for (int i = 0; i < frames; ++i) {
@@ -19,7 +19,7 @@ MotionBiasReport MeasureFrontendBias(const StereoSequence& sequence, const Front
     std::optional<Eigen::Isometry3d> prediction;
     if (i >= 2) prediction = (*truth)[i - 1].inverse() * (*truth)[i - 2];
     const FrontendOutput out = frontend.Process(frame.left, frame.right, prediction);
-    if (i >= 1) accumulator.Add(out.correspondences, (*truth)[i].inverse() * (*truth)[i - 1]);
+    if (i >= 1 && i >= bias_options.first_frame) accumulator.Add(out.correspondences, (*truth)[i].inverse() * (*truth)[i - 1]);
   }
   return accumulator.Report();
 }

@@ -1,5 +1,7 @@
 #include "cforb/eval/motion_bias.h"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
@@ -48,12 +50,18 @@ void MotionBiasOptions::Check() const {
   }
   if (column_bins < 1) throw std::invalid_argument("MotionBiasOptions.column_bins must be >= 1");
   if (!(outlier_px > 0.0)) throw std::invalid_argument("MotionBiasOptions.outlier_px must be > 0");
+  if (row_bins < 1) throw std::invalid_argument("MotionBiasOptions.row_bins must be >= 1");
+  if (!(huber_px > 0.0)) throw std::invalid_argument("MotionBiasOptions.huber_px must be > 0");
+  if (first_frame < 0) throw std::invalid_argument("MotionBiasOptions.first_frame must be >= 0");
 }
 
-MotionBiasAccumulator::MotionBiasAccumulator(const MotionBiasOptions& options, const StereoRig& rig, int image_width)
-    : options_(options), rig_(rig), image_width_(image_width) {
+MotionBiasAccumulator::MotionBiasAccumulator(const MotionBiasOptions& options, const StereoRig& rig, int image_width,
+                                             int image_height)
+    : options_(options), rig_(rig), image_width_(image_width), image_height_(image_height) {
   options_.Check();
-  if (!rig_.IsValid() || image_width_ <= 0) throw std::invalid_argument("MotionBiasAccumulator: invalid rig or width");
+  if (!rig_.IsValid() || image_width_ <= 0 || image_height_ < 0) {
+    throw std::invalid_argument("MotionBiasAccumulator: invalid rig or image size");
+  }
 }
 
 void MotionBiasAccumulator::Add(const Correspondences& correspondences, const Eigen::Isometry3d& true_cur_from_prev) {
@@ -157,7 +165,91 @@ MotionBiasReport MotionBiasAccumulator::Report() const {
   for (const auto& bin : by_disparity) report.by_disparity.push_back(Summarize(bin));
   for (const auto& bin : by_column) report.by_column.push_back(Summarize(bin));
   for (const auto& sides : by_side) report.by_disparity_and_side.push_back({Summarize(sides[0]), Summarize(sides[1])});
+  report.rotation = InfluenceOnRotation(report.all.disparity_offset);
   return report;
+}
+
+RotationInfluence MotionBiasAccumulator::InfluenceOnRotation(double disparity_offset) const {
+  RotationInfluence influence;
+  influence.rows = image_height_ > 0 ? options_.row_bins : 1;
+  influence.columns = options_.column_bins;
+  influence.disparity_offset = disparity_offset;
+  const size_t num_cells = static_cast<size_t>(influence.rows) * influence.columns;
+  influence.cells.assign(num_cells, Eigen::Vector3d::Zero());
+  influence.matches_per_frame.assign(num_cells, 0.0);
+  if (frames_ == 0) return influence;
+  struct Term {
+    int cell;
+    Matrix46d jacobian;
+    Vector4d weighted_residual;  // W r
+  };
+  constexpr double kMdegPerRad = 180.0 / 3.14159265358979323846 * 1000.0;
+  const double per_frame = 1.0 / frames_;
+  size_t next = 0;  // samples_ are in motion order
+  for (int motion = 0; motion < static_cast<int>(true_cur_from_prev_.size()); ++motion) {
+    std::vector<Term> terms;
+    Eigen::Matrix<double, 6, 6> hessian = Eigen::Matrix<double, 6, 6>::Zero();
+    for (; next < samples_.size() && samples_[next].motion == motion; ++next) {
+      StereoCorrespondence c = samples_[next].correspondence;
+      c.right_in_prev.x() -= disparity_offset;
+      c.right_in_cur.x() -= disparity_offset;
+      Term term;
+      Vector4d residual;
+      if (!TriangulateStereo(rig_, c.left_in_prev, c.right_in_prev, &c.point_in_prev) ||
+          !StereoResidual(rig_, true_cur_from_prev_[motion], c, &residual, &term.jacobian)) {
+        continue;
+      }
+      Vector4d weight;
+      for (int k = 0; k < 4; ++k) {
+        weight[k] = std::abs(residual[k]) <= options_.huber_px ? 1.0 : options_.huber_px / std::abs(residual[k]);
+      }
+      term.weighted_residual = weight.cwiseProduct(residual);
+      hessian += term.jacobian.transpose() * weight.asDiagonal() * term.jacobian;
+      const int column = std::clamp(static_cast<int>(c.left_in_cur.x() * influence.columns / image_width_), 0,
+                                    influence.columns - 1);
+      const int row = image_height_ > 0 ? std::clamp(static_cast<int>(c.left_in_cur.y() * influence.rows / image_height_),
+                                                     0, influence.rows - 1)
+                                        : 0;
+      term.cell = row * influence.columns + column;
+      terms.push_back(term);
+    }
+    const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> solver(hessian);
+    if (terms.size() < 3 || solver.info() != Eigen::Success) continue;
+    for (const Term& term : terms) {
+      const Eigen::Matrix<double, 6, 1> step = -solver.solve(term.jacobian.transpose() * term.weighted_residual);
+      const Eigen::Vector3d rotation = step.head<3>() * kMdegPerRad * per_frame;
+      influence.cells[term.cell] += rotation;
+      influence.total += rotation;
+      influence.matches_per_frame[term.cell] += per_frame;
+    }
+  }
+  return influence;
+}
+
+std::string RotationInfluence::Markdown() const {
+  std::ostringstream md;
+  md << "Rotation step from the true motion (disparity offset " << Cell(disparity_offset, 3)
+     << " px applied), mdeg per frame pair: pitch " << Cell(total.x(), 2) << ", yaw " << Cell(total.y(), 2)
+     << ", roll " << Cell(total.z(), 2) << "; split over the current left image (" << rows << " x " << columns
+     << " cells, matches per frame pair in brackets)\n\n";
+  const char* axes[3] = {"pitch", "yaw", "roll"};
+  for (int axis = 0; axis < 3; ++axis) {
+    md << "| " << axes[axis] << " |";
+    for (int column = 0; column < columns; ++column) md << " " << column + 1 << " of " << columns << " |";
+    md << "\n|---|";
+    for (int column = 0; column < columns; ++column) md << "---:|";
+    md << "\n";
+    for (int row = 0; row < rows; ++row) {
+      md << "| row " << row + 1 << " of " << rows << " |";
+      for (int column = 0; column < columns; ++column) {
+        const size_t cell = static_cast<size_t>(row) * columns + column;
+        md << " " << Cell(cells[cell][axis], 2) << " [" << Cell(matches_per_frame[cell], 0) << "] |";
+      }
+      md << "\n";
+    }
+    md << "\n";
+  }
+  return md.str();
 }
 
 std::string MotionBiasReport::Markdown() const {
@@ -190,6 +282,7 @@ std::string MotionBiasReport::Markdown() const {
     row(bin + " left", by_disparity_and_side[i][0]);
     row(bin + " right", by_disparity_and_side[i][1]);
   }
+  md << "\n" << rotation.Markdown();
   return md.str();
 }
 

@@ -12,6 +12,11 @@
 // point_in_prev (bearing-preserving), and s is fitted by least squares (Gauss-Newton) to the current observations. s < 1: the points are nearer than triangulated. The inverse-depth
 // offset model d_true = d_measured + delta (of the previous and the current disparity) is fitted the same way, so a constant disparity offset (a calibration
 // or matching convention) can be told from a depth-proportional one (focal length or baseline).
+//
+// Which matches pull the rotation: with the fitted disparity offset applied, each motion's Huber-weighted
+// Gauss-Newton step away from the true motion, delta = -H^-1 sum_i J_i^T W_i r_i (H = sum_i J_i^T W_i J_i, the
+// stereo residual of solvers/stereo_geometry.h), is a sum over the matches. Its rotation part, summed per image
+// cell, is where a rotation bias of a frame-to-frame solver comes from (KITTI 06's roll, docs/bias.md).
 #include <string>
 #include <vector>
 
@@ -29,6 +34,9 @@ struct MotionBiasOptions {
   // Residuals (any of u, v, disparity) larger than this are mismatches or moving objects, not bias: they are
   // counted apart and left out of every statistic. 3 px is ~6 sigma of KITTI's matches (docs/frontend.md).
   double outlier_px = 3.0;
+  int row_bins = 3;          // rows of the rotation-influence grid (its columns are column_bins)
+  double huber_px = 1.0;     // the Huber delta of the influence's weights: CeresRansacOptions' default
+  int first_frame = 0;       // MeasureFrontendBias: frames before this one are tracked but not measured
 
   void Check() const;  // throws std::invalid_argument
 };
@@ -43,6 +51,19 @@ struct ResidualStats {
   double disparity_offset = 0.0;  // least-squares delta of d -> d + delta, px
 };
 
+// The rotation step's split over the image, mdeg per frame pair: cells[row * columns + column] is the (x, y, z)
+// = (pitch, yaw, roll) part of delta that the matches seen in that cell of the current left image contribute.
+struct RotationInfluence {
+  int rows = 0;
+  int columns = 0;
+  double disparity_offset = 0.0;  // px, applied before linearising (MotionBiasReport::all.disparity_offset)
+  std::vector<Eigen::Vector3d> cells;
+  std::vector<double> matches_per_frame;  // per cell
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();  // the whole step, mdeg per frame pair
+
+  std::string Markdown() const;  // one table per axis
+};
+
 struct MotionBiasReport {
   int frames = 0;
   int matches = 0;
@@ -52,6 +73,7 @@ struct MotionBiasReport {
   std::vector<ResidualStats> by_disparity;  // [i] covers [edges[i], edges[i + 1])
   std::vector<ResidualStats> by_column;     // left to right
   std::vector<std::vector<ResidualStats>> by_disparity_and_side;  // [bin][0 = left of c_u, 1 = right of c_u]
+  RotationInfluence rotation;
 
   std::string Markdown() const;
 };
@@ -59,7 +81,8 @@ struct MotionBiasReport {
 // Accumulates residuals frame by frame; Report() can be called at any time.
 class MotionBiasAccumulator {
  public:
-  MotionBiasAccumulator(const MotionBiasOptions& options, const StereoRig& rig, int image_width);
+  // image_height 0: the rotation influence has a single row.
+  MotionBiasAccumulator(const MotionBiasOptions& options, const StereoRig& rig, int image_width, int image_height = 0);
 
   // `true_cur_from_prev` is the ground-truth motion of the left camera between the frames of `correspondences`.
   void Add(const Correspondences& correspondences, const Eigen::Isometry3d& true_cur_from_prev);
@@ -80,10 +103,12 @@ class MotionBiasAccumulator {
   template <typename PredictFn>
   double FitParameter(const std::vector<const Sample*>& samples, double start, double step, PredictFn predict) const;
   ResidualStats Summarize(const std::vector<const Sample*>& samples) const;
+  RotationInfluence InfluenceOnRotation(double disparity_offset) const;
 
   MotionBiasOptions options_;
   StereoRig rig_;
   int image_width_ = 0;
+  int image_height_ = 0;
   int frames_ = 0;
   int outliers_ = 0;
   std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> true_cur_from_prev_;

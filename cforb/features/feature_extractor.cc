@@ -17,10 +17,19 @@ void Require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("ExtractorOptions." + what);
 }
 
+// cv::ORB needs a positive nfeatures; this many is more corners than any image has, i.e. no cap.
+constexpr int kUncappedOrbFeatures = 1 << 24;
+
+cv::Ptr<cv::ORB> CreateOrb(const ExtractorOptions& options) {
+  const int nfeatures = options.orb_features > 0 ? options.orb_features : kUncappedOrbFeatures;
+  return cv::ORB::create(nfeatures, static_cast<float>(options.orb_scale_factor), options.orb_levels,
+                         options.orb_edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, 31, options.orb_fast_threshold);
+}
+
 }  // namespace
 
 void ExtractorOptions::Check() const {
-  Require(orb_features >= 1, "orb_features must be >= 1");
+  Require(orb_features >= 0, "orb_features must be >= 0 (0: no cap)");
   Require(orb_levels >= 1 && orb_levels <= 16, "orb_levels must be in [1, 16]");
   Require(orb_scale_factor > 1.0 && orb_scale_factor <= 2.0, "orb_scale_factor must be in (1, 2]");
   Require(orb_fast_threshold >= 1 && orb_fast_threshold <= 255, "orb_fast_threshold must be in [1, 255]");
@@ -45,16 +54,14 @@ cv::Ptr<cv::Feature2D> CreateDetector(const ExtractorOptions& options) {
     corners.edge_threshold = options.orb_edge_threshold;
     return OrbCornerDetector::create(corners);
   }
-  return cv::ORB::create(options.orb_features, static_cast<float>(options.orb_scale_factor), options.orb_levels,
-                         options.orb_edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, 31, options.orb_fast_threshold);
+  return CreateOrb(options);
 }
 
 cv::Ptr<cv::Feature2D> CreateDescriptor(const ExtractorOptions& options) {
   options.Check();
   if (options.descriptor == DescriptorType::kFreak) return Freak::create(options.freak);
   // Same pyramid as the detector so ORB descriptors are computed at the octave the keypoint was found in.
-  return cv::ORB::create(options.orb_features, static_cast<float>(options.orb_scale_factor), options.orb_levels,
-                         options.orb_edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, 31, options.orb_fast_threshold);
+  return CreateOrb(options);
 }
 
 FeatureSet ExtractFeatures(const cv::Mat& image, const ExtractorOptions& options, cv::Feature2D& detector,

@@ -15,9 +15,12 @@ enum class DescriptorType { kFreak, kOrb };
 
 struct ExtractorOptions {
   DetectorType detector = DetectorType::kOrb;
-  // ORB detector (Rublee et al. 2011): FAST corners ranked by Harris score over an image pyramid. More are
-  // detected than kept so that bucketing has candidates in weakly textured cells.
-  int orb_features = 3000;
+  // ORB detector (Rublee et al. 2011): FAST corners ranked by Harris score over an image pyramid. 0 keeps every
+  // corner for the bucketing to choose from; a global cap (cv::ORB's nfeatures) is applied before bucketing and
+  // so ranks the whole image at once: on KITTI 06 a cap of 3000 dropped the weak corners of the grass and trees
+  // on one side while the textured facade on the other kept all of its own, which rolled the estimate by
+  // 9 mdeg per frame (docs/bias.md, "the roll bias").
+  int orb_features = 0;
   int orb_levels = 1;
   double orb_scale_factor = 1.2;
   int orb_fast_threshold = 20;

@@ -39,7 +39,7 @@ void OrbCornerOptions::Check() const {
   auto require = [](bool ok, const std::string& what) {
     if (!ok) throw std::invalid_argument("OrbCornerOptions." + what);
   };
-  require(max_features >= 1, "max_features must be >= 1");
+  require(max_features >= 0, "max_features must be >= 0 (0: no cap)");
   require(fast_threshold >= 1 && fast_threshold <= 255, "fast_threshold must be in [1, 255]");
   require(edge_threshold >= kMinEdgeThreshold, "edge_threshold must be >= " + std::to_string(kMinEdgeThreshold));
   require(patch_size >= 2, "patch_size must be >= 2");
@@ -63,13 +63,14 @@ void OrbCornerDetector::detectAndCompute(cv::InputArray image_in, cv::InputArray
   }
   cv::FAST(image, keypoints, options_.fast_threshold, true);
   cv::KeyPointsFilter::runByImageBorder(keypoints, image.size(), options_.edge_threshold);
-  cv::KeyPointsFilter::retainBest(keypoints, 2 * options_.max_features);  // FAST ranks, Harris decides
+  const bool capped = options_.max_features > 0;
+  if (capped) cv::KeyPointsFilter::retainBest(keypoints, 2 * options_.max_features);  // FAST ranks, Harris decides
   for (cv::KeyPoint& kp : keypoints) {
     kp.octave = 0;
     kp.size = static_cast<float>(options_.patch_size);
   }
   HarrisResponses(image, &keypoints);
-  cv::KeyPointsFilter::retainBest(keypoints, options_.max_features);
+  if (capped) cv::KeyPointsFilter::retainBest(keypoints, options_.max_features);
 }
 
 }  // namespace cforb

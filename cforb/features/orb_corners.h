@@ -4,7 +4,7 @@
 // thrown away (FREAK measures its own), so this detector stops before it. Everything else is ORB's own
 // sequence -- FAST with non-maximum suppression, the edge border, the 2n FAST-best, the Harris score on a 7x7
 // block, the n Harris-best -- giving the same keypoints in the same order with the same pt, size, response and
-// octave; only angle stays -1 (FAST's "not computed").
+// octave; only angle stays -1 (FAST's "not computed"). With max_features = 0 both cuts are skipped.
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -13,7 +13,7 @@
 namespace cforb {
 
 struct OrbCornerOptions {
-  int max_features = 3000;  // cv::ORB nfeatures
+  int max_features = 3000;  // cv::ORB nfeatures; 0: every corner, each with its Harris score, no cut
   int fast_threshold = 20;
   int edge_threshold = 31;  // px; >= kMinEdgeThreshold so that the Harris block never reads outside the image
   int patch_size = 31;      // written to KeyPoint::size, as cv::ORB does

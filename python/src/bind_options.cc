@@ -74,7 +74,7 @@ void BindFrontendOptions(py::module_& m) {
   using EO = ExtractorOptions;
   StructBinder<EO>(m, "ExtractorOptions", "Detection, bucketing and description of one image.")
       .Field("detector", &EO::detector, "DetectorType or 'orb' / 'brisk'")
-      .Field("orb_features", &EO::orb_features, "ORB keypoints detected before bucketing")
+      .Field("orb_features", &EO::orb_features, "ORB keypoints kept before bucketing (0: every corner, bucketing alone chooses)")
       .Field("orb_levels", &EO::orb_levels, "ORB pyramid levels")
       .Field("orb_scale_factor", &EO::orb_scale_factor, "ORB pyramid scale factor")
       .Field("orb_fast_threshold", &EO::orb_fast_threshold, "ORB FAST threshold")

@@ -101,11 +101,44 @@ TEST(MotionBias, CountsOutliersApart) {
   EXPECT_NEAR(report.all.depth_scale, 1.0, 1e-6);
 }
 
+// A roll left out of the "true" motion is what the influence's step must put back, all of it in roll, and the
+// cells must add up to the step.
+TEST(MotionBias, RotationInfluenceRecoversAPlantedRoll) {
+  const SyntheticProblem problem = Problem(0.0);
+  constexpr double kRollMdeg = 10.0;
+  const double roll_rad = kRollMdeg / 1000.0 * M_PI / 180.0;
+  const Eigen::Isometry3d missing_roll(Eigen::AngleAxisd(-roll_rad, Eigen::Vector3d::UnitZ()));
+  MotionBiasAccumulator accumulator(MotionBiasOptions(), problem.rig, kWidth, static_cast<int>(testing::kImageHeight));
+  accumulator.Add(problem.correspondences, missing_roll * problem.cur_from_prev);
+  const RotationInfluence influence = accumulator.Report().rotation;
+  ASSERT_EQ(influence.cells.size(), 12u);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double matches = 0.0;
+  for (size_t i = 0; i < influence.cells.size(); ++i) {
+    sum += influence.cells[i];
+    matches += influence.matches_per_frame[i];
+  }
+  std::printf("[motion_bias] planted roll %.1f mdeg: step %.4f %.4f %.4f mdeg over %.0f matches\n", kRollMdeg,
+              influence.total.x(), influence.total.y(), influence.total.z(), matches);
+  EXPECT_NEAR(influence.total.z(), kRollMdeg, 0.01);  // measured 10.0000
+  EXPECT_NEAR(influence.total.x(), 0.0, 0.01);
+  EXPECT_NEAR(influence.total.y(), 0.0, 0.01);
+  EXPECT_NEAR((sum - influence.total).norm(), 0.0, 1e-9);
+  EXPECT_GT(matches, 300.0);
+}
+
+TEST(MotionBias, RotationInfluenceOfExactDataIsZero) {
+  const RotationInfluence influence = Measure(Problem(0.0)).rotation;
+  EXPECT_EQ(influence.rows, 1);  // no image height given
+  EXPECT_NEAR(influence.total.norm(), 0.0, 1e-6);
+}
+
 TEST(MotionBias, MarkdownHasEveryBin) {
   const std::string md = Measure(Problem(0.0)).Markdown();
   EXPECT_NE(md.find("| [1, 5) |"), std::string::npos);
   EXPECT_NE(md.find("| 4 of 4 |"), std::string::npos);
   EXPECT_NE(md.find("| [60, 150) right |"), std::string::npos);
+  EXPECT_NE(md.find("| roll | 1 of 4 |"), std::string::npos);
 }
 
 TEST(MotionBias, RejectsBadOptions) {
@@ -115,6 +148,25 @@ TEST(MotionBias, RejectsBadOptions) {
   options = MotionBiasOptions();
   options.outlier_px = 0.0;
   EXPECT_THROW(MotionBiasAccumulator(options, testing::KittiRig(), kWidth), std::invalid_argument);
+}
+
+// The roll of docs/bias.md: from frame 12 (before it the ground truth is extrapolated), the step from the true
+// motion with the capped detector of before (orb_features = 3000) against the default uncapped one.
+TEST(MotionBiasKitti, Gray06RollComesFromTheCappedDetector) {
+  CFORB_DATA_ROOT_OR_SKIP(root);
+  const auto sequence = OpenKittiSequence(root + "/kitti", "06", KittiCamera::kGray);
+  MotionBiasOptions options;
+  options.first_frame = 13;
+  options.column_bins = 6;
+  FrontendOptions capped;
+  capped.extractor.orb_features = 3000;
+  const RotationInfluence before = MeasureFrontendBias(*sequence, capped, options).rotation;
+  const RotationInfluence after = MeasureFrontendBias(*sequence, FrontendOptions(), options).rotation;
+  std::printf("[motion_bias] KITTI 06 roll step, capped %.2f, uncapped %.2f mdeg per frame pair\n", before.total.z(),
+              after.total.z());
+  // Measured -7.80 and -3.55 (the trackers' own roll errors: -9.15 and -4.60, scripts/frame_errors.py).
+  EXPECT_LT(before.total.z(), -6.5);
+  EXPECT_GT(after.total.z(), -4.5);
 }
 
 TEST(MotionBiasKitti, Gray06ShowsTheDisparityOffset) {

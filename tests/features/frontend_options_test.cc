@@ -21,7 +21,7 @@ TEST(FrontendOptionsTest, DefaultsPass) {
 }
 
 TEST(FrontendOptionsTest, RejectsBadValues) {
-  ExpectRejected([](FrontendOptions& o) { o.extractor.orb_features = 0; });
+  ExpectRejected([](FrontendOptions& o) { o.extractor.orb_features = -1; });
   ExpectRejected([](FrontendOptions& o) { o.extractor.orb_levels = 0; });
   ExpectRejected([](FrontendOptions& o) { o.extractor.orb_scale_factor = 1.0; });
   ExpectRejected([](FrontendOptions& o) { o.extractor.orb_fast_threshold = 0; });

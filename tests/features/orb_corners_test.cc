@@ -19,7 +19,8 @@ namespace {
 
 std::vector<cv::KeyPoint> DetectWithOrb(const cv::Mat& image, const OrbCornerOptions& o) {
   std::vector<cv::KeyPoint> keypoints;
-  cv::ORB::create(o.max_features, 1.2f, 1, o.edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, o.patch_size,
+  // cv::ORB needs a cap; one no image reaches stands for OrbCornerDetector's 0 (no cap).
+  cv::ORB::create(o.max_features > 0 ? o.max_features : 1 << 24, 1.2f, 1, o.edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, o.patch_size,
                   o.fast_threshold)
       ->detect(image, keypoints);
   return keypoints;
@@ -65,6 +66,21 @@ TEST(OrbCornerDetector, SameKeypointsAsOrbOnTexture) {
   ExpectSameAsOrb(image, options);
 }
 
+TEST(OrbCornerDetector, UncappedKeepsEveryCornerAsOrbWithoutCut) {
+  const cv::Mat image = TexturedImage();
+  OrbCornerOptions options;
+  options.max_features = 0;
+  std::vector<cv::KeyPoint> fast;
+  cv::FAST(image, fast, options.fast_threshold, true);
+  cv::KeyPointsFilter::runByImageBorder(fast, image.size(), options.edge_threshold);
+  options.max_features = static_cast<int>(fast.size()) / 2;
+  const size_t capped = DetectWithCorners(image, options).size();
+  options.max_features = 0;
+  EXPECT_EQ(DetectWithCorners(image, options).size(), fast.size());
+  EXPECT_LT(capped, fast.size());
+  ExpectSameAsOrb(image, options);
+}
+
 TEST(OrbCornerDetector, SameKeypointsAsOrbOnKitti06) {
   CFORB_DATA_ROOT_OR_SKIP(root);
   for (const char* camera : {"image_0", "image_1"}) {
@@ -74,7 +90,10 @@ TEST(OrbCornerDetector, SameKeypointsAsOrbOnKitti06) {
       const cv::Mat image = cv::imread(root + name, cv::IMREAD_GRAYSCALE);
       ASSERT_FALSE(image.empty()) << root + name;
       SCOPED_TRACE(name);
-      ExpectSameAsOrb(image, OrbCornerOptions());  // CFORB's defaults: 3000 features, threshold 20, border 31
+      OrbCornerOptions options;  // threshold 20, border 31 as CFORB's defaults
+      ExpectSameAsOrb(image, options);  // capped at 3000
+      options.max_features = 0;         // CFORB's default extractor: no cap
+      ExpectSameAsOrb(image, options);
     }
   }
 }

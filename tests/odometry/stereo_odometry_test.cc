@@ -116,20 +116,21 @@ void ExpectAccuracy(const char* name, const StereoOdometryOptions& options, doub
   EXPECT_LT(eval.r_err_deg_per_m, max_r_deg_per_m);
 }
 
-// Measured with the disparity offset self-calibrated (docs/bias.md); before it: 1.236 / 1.305 / 1.176 %.
+// Measured with the disparity offset self-calibrated and the detector uncapped (docs/bias.md); before both:
+// 1.236 / 1.305 / 1.176 %, with the offset only 0.748 / 0.797 / 0.719 % and 0.0200 / 0.0199 / 0.0178 deg/m.
 TEST(StereoOdometryKitti, CeresFrameToFrameAccuracy) {
-  // Measured 0.748 % / 0.0200 deg/m.
-  ExpectAccuracy("ceres", Options(SolverKind::kCeres, 0), 0.85, 0.023);
+  // Measured 0.751 % / 0.0170 deg/m; issue 9's bars are 0.80 % and 0.018 deg/m.
+  ExpectAccuracy("ceres", Options(SolverKind::kCeres, 0), 0.80, 0.018);
 }
 
 TEST(StereoOdometryKitti, GaussNewtonFrameToFrameAccuracy) {
-  // Measured 0.797 % / 0.0199 deg/m.
-  ExpectAccuracy("gn", Options(SolverKind::kGaussNewton, 0), 0.90, 0.023);
+  // Measured 0.764 % / 0.0171 deg/m.
+  ExpectAccuracy("gn", Options(SolverKind::kGaussNewton, 0), 0.82, 0.019);
 }
 
 TEST(StereoOdometryKitti, CeresWindowAccuracy) {
-  // Measured 0.719 % / 0.0178 deg/m.
-  ExpectAccuracy("ceres+window5", Options(SolverKind::kCeres, 5), 0.82, 0.021);
+  // Measured 0.717 % / 0.0160 deg/m.
+  ExpectAccuracy("ceres+window5", Options(SolverKind::kCeres, 5), 0.76, 0.0175);
 }
 
 // The translation overestimate of issue 9 and its removal, on two camera pairs: estimated / true path length.
@@ -154,13 +155,13 @@ void ExpectPathRatio(const KittiClip& clip, const char* name, double offset_lo, 
 
 TEST(StereoOdometryKitti, DisparityOffsetRemovesTheOverestimateOnGray06) {
   CFORB_DATA_ROOT_OR_SKIP(root);
-  // Measured: offset 0.230 px, ratio 1.0014; uncorrected 1.0089. Issue 9's bar is [0.997, 1.004].
-  ExpectPathRatio(Kitti06(root), "KITTI 06 gray", 0.15, 0.30, 0.997, 1.004, 1.006);
+  // Measured: offset 0.2815 px, ratio 0.9992; uncorrected 1.0089. Issue 9's bar is [0.997, 1.004].
+  ExpectPathRatio(Kitti06(root), "KITTI 06 gray", 0.15, 0.35, 0.997, 1.004, 1.006);
 }
 
 TEST(StereoOdometryKitti, DisparityOffsetRemovesTheOverestimateOnColour04) {
   CFORB_DATA_ROOT_OR_SKIP(root);
-  // The colour pair of 04 (10 frames, 1.3 m per frame): measured offset 0.692 px, ratio 1.0012; uncorrected 1.0340.
+  // The colour pair of 04 (10 frames, 1.3 m per frame): measured offset 0.682 px, ratio 1.0032; uncorrected 1.0340.
   ExpectPathRatio(LoadClip(root + "/kitti_color", "04", KittiCamera::kColor), "KITTI 04 colour", 0.45, 0.85, 0.99,
                   1.01, 1.025);
 }

@@ -16,7 +16,7 @@ class OptionsTest(unittest.TestCase):
         self.assertEqual(o.max_translation_m, 4.0)
         self.assertEqual(o.max_rotation_deg, 20.0)
         self.assertTrue(o.use_motion_prior)
-        self.assertEqual(o.frontend.extractor.orb_features, 3000)
+        self.assertEqual(o.frontend.extractor.orb_features, 0)
         self.assertEqual(o.frontend.extractor.bucketing.cell_size, 50)
         self.assertEqual(o.frontend.extractor.bucketing.max_per_cell, 16)
         self.assertEqual(o.frontend.extractor.descriptor, cforb.DescriptorType.freak)
