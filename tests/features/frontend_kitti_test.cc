@@ -81,14 +81,14 @@ void ExpectGoodPairs(const std::string& root, const std::vector<PairResult>& res
 
 TEST(FrontendKittiTest, CircularMatchesWithoutPrediction) {
   CFORB_DATA_ROOT_OR_SKIP(root);
-  // Measured: 210-257 loops per pair, 94.9 % or more within 5 px.
-  ExpectGoodPairs(root, RunKitti06(root, FrontendOptions(), false), 190, 0.93);
+  // Measured: 250-329 loops per pair, 95.3 % or more within 5 px (210-257 and 94.9 % with orb_features = 3000).
+  ExpectGoodPairs(root, RunKitti06(root, FrontendOptions(), false), 230, 0.94);
 }
 
 TEST(FrontendKittiTest, CircularMatchesWithPrediction) {
   CFORB_DATA_ROOT_OR_SKIP(root);
-  // Measured: 231-274 loops per pair, 94.9 % or more within 5 px.
-  ExpectGoodPairs(root, RunKitti06(root, FrontendOptions(), true), 190, 0.93);
+  // Measured: 275-352 loops per pair, 95.6 % or more within 5 px (231-274 and 94.9 % with orb_features = 3000).
+  ExpectGoodPairs(root, RunKitti06(root, FrontendOptions(), true), 255, 0.94);
 }
 
 TEST(FrontendKittiTest, StereoMatchesObeyTheConstraints) {
@@ -139,7 +139,7 @@ TEST(FrontendKittiTest, TrackIdsPersistAcrossFrames) {
     }
   }
   std::printf("KITTI 06 frames 0-5: %d correspondences continue a track of the previous pair\n", continued);
-  EXPECT_GT(continued, 400);  // measured 491
+  EXPECT_GT(continued, 500);  // measured 568 (491 with orb_features = 3000)
 }
 
 TEST(FrontendKittiTest, DeterministicAndParallelEqualsSerial) {
