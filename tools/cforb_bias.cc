@@ -8,6 +8,7 @@
 //
 // Takes cforb_run's dataset and frontend flags; the measurement itself is MeasureFrontendBias().
 #include <iostream>
+#include <string>
 
 #include <gflags/gflags.h>
 
@@ -37,6 +38,9 @@ int Run() {
   options.first_frame = FLAGS_bias_first_frame;
   options.column_bins = FLAGS_bias_columns;
   options.row_bins = FLAGS_bias_rows;
+  if (FLAGS_bias_first_frame < 0) throw FlagError("--bias_first_frame must be >= 0, got " + std::to_string(FLAGS_bias_first_frame));
+  if (FLAGS_bias_columns < 1) throw FlagError("--bias_columns must be >= 1, got " + std::to_string(FLAGS_bias_columns));
+  if (FLAGS_bias_rows < 1) throw FlagError("--bias_rows must be >= 1, got " + std::to_string(FLAGS_bias_rows));
   for (const auto& sequence : OpenSequences(config)) {
     std::cout << "## " << config.dataset << " " << sequence->Name() << "\n\n"
               << MeasureFrontendBias(*sequence, config.odometry.frontend, options, config.max_frames).Markdown()

@@ -12,7 +12,7 @@ if(TARGET cforb_run)
 endif()
 # pipeline: cforb_run / cforb_compare end to end on a tiny synthetic sequence, and bad flag values.
 cforb_add_test(pipeline_cli_test SOURCES pipeline_cli_test.cc LIBS cforb)
-foreach(tool cforb_run cforb_compare cforb_synth)
+foreach(tool cforb_run cforb_compare cforb_synth cforb_bias)
   if(TARGET ${tool})
     add_dependencies(pipeline_cli_test ${tool})
   endif()

@@ -131,6 +131,29 @@ TEST_F(PipelineCliTest, BadFlagValuesGiveOneErrorLineAndExitOne) {
   }
 }
 
+// cforb_bias on the tiny street: the frames before --bias_first_frame are tracked but not measured, and the
+// rotation influence comes as one grid per axis of --bias_rows x --bias_columns cells.
+TEST_F(PipelineCliTest, BiasPrintsTheRotationInfluenceGrid) {
+  std::vector<std::string> args = TinyRun(cache_, dir_ + "/bias");
+  for (const char* flag : {"--bias_first_frame=3", "--bias_rows=2", "--bias_columns=3"}) args.push_back(flag);
+  const ToolRun run = RunTool("cforb_bias", args, dir_);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_TRUE(Contains(run.out, "5 frame pairs")) << run.out;  // frames 3-7 against their previous frame
+  EXPECT_TRUE(Contains(run.out, "| 3 of 3 |")) << run.out;
+  for (const char* axis : {"| pitch | 1 of 3 | 2 of 3 | 3 of 3 |", "| yaw |", "| roll |"}) {
+    EXPECT_TRUE(Contains(run.out, axis)) << axis << "\n" << run.out;
+  }
+  EXPECT_TRUE(Contains(run.out, "| row 2 of 2 |")) << run.out;
+  EXPECT_FALSE(Contains(run.out, "| row 3 of")) << run.out;
+
+  for (const char* bad : {"--bias_rows=0", "--bias_columns=0", "--bias_first_frame=-1"}) {
+    const ToolRun failed = RunTool("cforb_bias", {bad, "--synth_frames=3", "--root=" + cache_}, dir_, 60);
+    EXPECT_EQ(failed.exit_code, 1) << bad;
+    ASSERT_EQ(failed.ErrLines().size(), 1u) << bad << ":\n" << failed.err;
+    EXPECT_TRUE(Contains(failed.ErrLines()[0], std::string(bad).substr(0, std::string(bad).find('=')))) << failed.err;
+  }
+}
+
 // The Tsukuba round trip through the tools: cforb_synth writes the indoor world's 10 Hz next to the sequence
 // (frame_rate.txt), cforb_run reads it back as the frame times; --tsukuba_fps overrides it.
 TEST_F(PipelineCliTest, TsukubaLayoutKeepsTheSyntheticFrameRate) {
