@@ -38,9 +38,12 @@ int Run() {
   options.first_frame = FLAGS_bias_first_frame;
   options.column_bins = FLAGS_bias_columns;
   options.row_bins = FLAGS_bias_rows;
-  if (FLAGS_bias_first_frame < 0) throw FlagError("--bias_first_frame must be >= 0, got " + std::to_string(FLAGS_bias_first_frame));
-  if (FLAGS_bias_columns < 1) throw FlagError("--bias_columns must be >= 1, got " + std::to_string(FLAGS_bias_columns));
-  if (FLAGS_bias_rows < 1) throw FlagError("--bias_rows must be >= 1, got " + std::to_string(FLAGS_bias_rows));
+  auto require = [](bool ok, const std::string& flag, int value, const char* bound) {
+    if (!ok) throw FlagError("--" + flag + " must be " + bound + ", got " + std::to_string(value));
+  };
+  require(FLAGS_bias_first_frame >= 0, "bias_first_frame", FLAGS_bias_first_frame, ">= 0");
+  require(FLAGS_bias_columns >= 1, "bias_columns", FLAGS_bias_columns, ">= 1");
+  require(FLAGS_bias_rows >= 1, "bias_rows", FLAGS_bias_rows, ">= 1");
   for (const auto& sequence : OpenSequences(config)) {
     std::cout << "## " << config.dataset << " " << sequence->Name() << "\n\n"
               << MeasureFrontendBias(*sequence, config.odometry.frontend, options, config.max_frames).Markdown()

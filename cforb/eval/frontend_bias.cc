@@ -19,7 +19,9 @@ MotionBiasReport MeasureFrontendBias(const StereoSequence& sequence, const Front
     std::optional<Eigen::Isometry3d> prediction;
     if (i >= 2) prediction = (*truth)[i - 1].inverse() * (*truth)[i - 2];
     const FrontendOutput out = frontend.Process(frame.left, frame.right, prediction);
-    if (i >= 1 && i >= bias_options.first_frame) accumulator.Add(out.correspondences, (*truth)[i].inverse() * (*truth)[i - 1]);
+    if (i >= 1 && i >= bias_options.first_frame) {
+      accumulator.Add(out.correspondences, (*truth)[i].inverse() * (*truth)[i - 1]);
+    }
   }
   return accumulator.Report();
 }

@@ -169,53 +169,54 @@ MotionBiasReport MotionBiasAccumulator::Report() const {
   return report;
 }
 
+std::vector<MotionBiasAccumulator::InfluenceTerm> MotionBiasAccumulator::InfluenceTerms(
+    size_t first, size_t end, double disparity_offset, const InfluenceGrid& grid,
+    Eigen::Matrix<double, 6, 6>* hessian) const {
+  std::vector<InfluenceTerm> terms;
+  hessian->setZero();
+  for (size_t i = first; i < end; ++i) {
+    StereoCorrespondence c = samples_[i].correspondence;
+    c.right_in_prev.x() -= disparity_offset;
+    c.right_in_cur.x() -= disparity_offset;
+    InfluenceTerm term;
+    Vector4d residual;
+    if (!TriangulateStereo(rig_, c.left_in_prev, c.right_in_prev, &c.point_in_prev) ||
+        !StereoResidual(rig_, true_cur_from_prev_[samples_[i].motion], c, &residual, &term.jacobian)) {
+      continue;
+    }
+    Vector4d weight;  // Huber's IRLS weights, as the Ceres solver sees them at this point
+    for (int k = 0; k < 4; ++k) {
+      weight[k] = std::abs(residual[k]) <= options_.huber_px ? 1.0 : options_.huber_px / std::abs(residual[k]);
+    }
+    term.weighted_residual = weight.cwiseProduct(residual);
+    *hessian += term.jacobian.transpose() * weight.asDiagonal() * term.jacobian;
+    term.cell = grid.Cell(c.left_in_cur);
+    terms.push_back(term);
+  }
+  return terms;
+}
+
 RotationInfluence MotionBiasAccumulator::InfluenceOnRotation(double disparity_offset) const {
   RotationInfluence influence;
-  influence.rows = image_height_ > 0 ? options_.row_bins : 1;
-  influence.columns = options_.column_bins;
+  const InfluenceGrid grid{image_height_ > 0 ? options_.row_bins : 1, options_.column_bins, image_width_,
+                           image_height_};
+  influence.rows = grid.rows;
+  influence.columns = grid.columns;
   influence.disparity_offset = disparity_offset;
-  const size_t num_cells = static_cast<size_t>(influence.rows) * influence.columns;
-  influence.cells.assign(num_cells, Eigen::Vector3d::Zero());
-  influence.matches_per_frame.assign(num_cells, 0.0);
+  influence.cells.assign(grid.NumCells(), Eigen::Vector3d::Zero());
+  influence.matches_per_frame.assign(grid.NumCells(), 0.0);
   if (frames_ == 0) return influence;
-  struct Term {
-    int cell;
-    Matrix46d jacobian;
-    Vector4d weighted_residual;  // W r
-  };
   constexpr double kMdegPerRad = 180.0 / 3.14159265358979323846 * 1000.0;
   const double per_frame = 1.0 / frames_;
-  size_t next = 0;  // samples_ are in motion order
-  for (int motion = 0; motion < static_cast<int>(true_cur_from_prev_.size()); ++motion) {
-    std::vector<Term> terms;
-    Eigen::Matrix<double, 6, 6> hessian = Eigen::Matrix<double, 6, 6>::Zero();
-    for (; next < samples_.size() && samples_[next].motion == motion; ++next) {
-      StereoCorrespondence c = samples_[next].correspondence;
-      c.right_in_prev.x() -= disparity_offset;
-      c.right_in_cur.x() -= disparity_offset;
-      Term term;
-      Vector4d residual;
-      if (!TriangulateStereo(rig_, c.left_in_prev, c.right_in_prev, &c.point_in_prev) ||
-          !StereoResidual(rig_, true_cur_from_prev_[motion], c, &residual, &term.jacobian)) {
-        continue;
-      }
-      Vector4d weight;
-      for (int k = 0; k < 4; ++k) {
-        weight[k] = std::abs(residual[k]) <= options_.huber_px ? 1.0 : options_.huber_px / std::abs(residual[k]);
-      }
-      term.weighted_residual = weight.cwiseProduct(residual);
-      hessian += term.jacobian.transpose() * weight.asDiagonal() * term.jacobian;
-      const int column = std::clamp(static_cast<int>(c.left_in_cur.x() * influence.columns / image_width_), 0,
-                                    influence.columns - 1);
-      const int row = image_height_ > 0 ? std::clamp(static_cast<int>(c.left_in_cur.y() * influence.rows / image_height_),
-                                                     0, influence.rows - 1)
-                                        : 0;
-      term.cell = row * influence.columns + column;
-      terms.push_back(term);
-    }
+  for (size_t first = 0; first < samples_.size();) {
+    size_t end = first;  // samples_ are in motion order: [first, end) is one motion's
+    while (end < samples_.size() && samples_[end].motion == samples_[first].motion) ++end;
+    Eigen::Matrix<double, 6, 6> hessian;
+    const std::vector<InfluenceTerm> terms = InfluenceTerms(first, end, disparity_offset, grid, &hessian);
+    first = end;
     const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> solver(hessian);
     if (terms.size() < 3 || solver.info() != Eigen::Success) continue;
-    for (const Term& term : terms) {
+    for (const InfluenceTerm& term : terms) {
       const Eigen::Matrix<double, 6, 1> step = -solver.solve(term.jacobian.transpose() * term.weighted_residual);
       const Eigen::Vector3d rotation = step.head<3>() * kMdegPerRad * per_frame;
       influence.cells[term.cell] += rotation;

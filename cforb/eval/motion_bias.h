@@ -17,6 +17,7 @@
 // Gauss-Newton step away from the true motion, delta = -H^-1 sum_i J_i^T W_i r_i (H = sum_i J_i^T W_i J_i, the
 // stereo residual of solvers/stereo_geometry.h), is a sum over the matches. Its rotation part, summed per image
 // cell, is where a rotation bias of a frame-to-frame solver comes from (KITTI 06's roll, docs/bias.md).
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -103,6 +104,25 @@ class MotionBiasAccumulator {
   template <typename PredictFn>
   double FitParameter(const std::vector<const Sample*>& samples, double start, double step, PredictFn predict) const;
   ResidualStats Summarize(const std::vector<const Sample*>& samples) const;
+  // The cells of the rotation influence over the current left image.
+  struct InfluenceGrid {
+    int rows, columns, width, height;
+    size_t NumCells() const { return static_cast<size_t>(rows) * columns; }
+    int Cell(const Eigen::Vector2d& pixel) const {
+      const int column = std::clamp(static_cast<int>(pixel.x() * columns / width), 0, columns - 1);
+      const int row = height > 0 ? std::clamp(static_cast<int>(pixel.y() * rows / height), 0, rows - 1) : 0;
+      return row * columns + column;
+    }
+  };
+  // One match's part of the step: its cell, Jacobian and Huber-weighted residual.
+  struct InfluenceTerm {
+    int cell = 0;
+    Eigen::Matrix<double, 4, 6> jacobian;
+    Eigen::Matrix<double, 4, 1> weighted_residual;
+  };
+  // The terms of samples_[first, end) (one motion) and their Gauss-Newton Hessian.
+  std::vector<InfluenceTerm> InfluenceTerms(size_t first, size_t end, double disparity_offset,
+                                            const InfluenceGrid& grid, Eigen::Matrix<double, 6, 6>* hessian) const;
   RotationInfluence InfluenceOnRotation(double disparity_offset) const;
 
   MotionBiasOptions options_;

@@ -20,8 +20,8 @@ namespace {
 std::vector<cv::KeyPoint> DetectWithOrb(const cv::Mat& image, const OrbCornerOptions& o) {
   std::vector<cv::KeyPoint> keypoints;
   // cv::ORB needs a cap; one no image reaches stands for OrbCornerDetector's 0 (no cap).
-  cv::ORB::create(o.max_features > 0 ? o.max_features : 1 << 24, 1.2f, 1, o.edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, o.patch_size,
-                  o.fast_threshold)
+  const int nfeatures = o.max_features > 0 ? o.max_features : 1 << 24;
+  cv::ORB::create(nfeatures, 1.2f, 1, o.edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, o.patch_size, o.fast_threshold)
       ->detect(image, keypoints);
   return keypoints;
 }
