@@ -115,7 +115,9 @@ DisparityOffsetEstimate EstimateDisparityOffset(const StereoRig& rig, const Corr
     int trial_used = 0;
     const double trial_cost = NormalEquations(rig, correspondences, use, trial_pose, trial_offset,
                                               options.huber_delta_px, &trial_h, &trial_g, &trial_used);
-    if (trial_used < options.min_inliers || !(trial_cost <= cost)) {
+    // A trial that loses a point (behind a camera, or its disparity no longer positive) is not comparable by
+    // cost: it is refused like a cost increase, so every accepted step sums over the same points.
+    if (trial_used != used || !(trial_cost <= cost)) {
       lambda *= 10.0;
       continue;
     }
