@@ -19,6 +19,7 @@
 
 #include "cforb/features/frontend.h"
 #include "cforb/io/error.h"
+#include "cforb/io/text_file.h"
 #include "cforb/io/trajectory_io.h"
 
 namespace fs = std::filesystem;
@@ -142,9 +143,7 @@ std::optional<SequenceResult> LoadCompleted(const RowPaths& paths, const std::st
   std::ifstream csv(paths.csv);
   std::string line;
   std::getline(csv, line);
-  std::vector<std::string> header;
-  std::stringstream header_cells(line);
-  for (std::string cell; std::getline(header_cells, cell, ',');) header.push_back(cell);
+  const std::vector<std::string> header = io_internal::SplitFields(line, ',');
   const auto column = [&](const std::string& key) {
     return static_cast<size_t>(std::find(header.begin(), header.end(), key) - header.begin());
   };
@@ -153,9 +152,7 @@ std::optional<SequenceResult> LoadCompleted(const RowPaths& paths, const std::st
   if (lost_column >= header.size() || ms_column >= header.size()) return std::nullopt;
   std::vector<double> ms_total;
   while (std::getline(csv, line)) {
-    std::vector<std::string> cells;
-    std::stringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    const std::vector<std::string> cells = io_internal::SplitFields(line, ',');
     if (cells.size() <= std::max(lost_column, ms_column)) return std::nullopt;
     OdometryStats stats;
     stats.frame = static_cast<int>(result.stats.size());

@@ -7,21 +7,13 @@
 #include <sstream>
 
 #include "cforb/io/error.h"
+#include "cforb/io/text_file.h"
 #include "tools/run_config.h"
 
 namespace cforb::tools {
 namespace {
 
-std::vector<std::string> Split(const std::string& text, char separator) {
-  std::vector<std::string> items;
-  size_t begin = 0;
-  while (true) {
-    const size_t end = text.find(separator, begin);
-    items.push_back(text.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
-    if (end == std::string::npos) return items;
-    begin = end + 1;
-  }
-}
+using io_internal::SplitFields;
 
 bool IsFlagName(const std::string& name) {
   if (name.empty()) return false;
@@ -66,7 +58,7 @@ std::vector<SweepParameter> ParseGrid(const std::string& text) {
   if (text.empty()) throw FlagError("--grid is empty; give e.g. --grid=\"huber_px=0.5,1,2;window=0,5\"");
   std::vector<SweepParameter> grid;
   std::set<std::string> names;
-  for (const std::string& item : Split(text, ';')) {
+  for (const std::string& item : SplitFields(text, ';')) {
     const size_t equals = item.find('=');
     if (equals == std::string::npos) throw FlagError("--grid: '" + item + "' has no '=' (expected name=v1,v2)");
     SweepParameter parameter;
@@ -76,7 +68,7 @@ std::vector<SweepParameter> ParseGrid(const std::string& text) {
     }
     if (!names.insert(parameter.name).second) throw FlagError("--grid: parameter '" + parameter.name + "' twice");
     std::set<std::string> seen;
-    for (const std::string& value : Split(item.substr(equals + 1), ',')) {
+    for (const std::string& value : SplitFields(item.substr(equals + 1), ',')) {
       if (!IsPlainValue(value)) {
         throw FlagError("--grid: " + parameter.name + " has an empty value or one with spaces or quotes: '" + value +
                         "'");
@@ -133,7 +125,7 @@ std::vector<SweepJob> ParseManifest(const std::string& text, const std::string& 
   std::istringstream in(text);
   std::string line;
   if (!std::getline(in, line)) ThrowInputError(path, 1, "empty sweep manifest");
-  const std::vector<std::string> header = Split(line, '\t');
+  const std::vector<std::string> header = SplitFields(line, '\t');
   for (size_t c = 0; c < kFixedColumns; ++c) {
     if (c >= header.size() || header[c] != kManifestColumns[c]) {
       ThrowInputError(path, 1, "not a sweep manifest (expected the header 'index config dataset ...')");
@@ -142,7 +134,7 @@ std::vector<SweepJob> ParseManifest(const std::string& text, const std::string& 
   std::vector<SweepJob> jobs;
   for (int number = 2; std::getline(in, line); ++number) {
     if (line.empty()) continue;
-    const std::vector<std::string> cells = Split(line, '\t');
+    const std::vector<std::string> cells = SplitFields(line, '\t');
     if (cells.size() != header.size()) {
       ThrowInputError(path, number,
                       std::to_string(cells.size()) + " columns, the header has " + std::to_string(header.size()));

@@ -30,6 +30,17 @@ std::vector<TextLine> ReadNonBlankLines(const std::string& path) {
   return lines;
 }
 
+std::vector<std::string> SplitFields(const std::string& text, char separator) {
+  std::vector<std::string> fields;
+  size_t begin = 0;
+  while (true) {
+    const size_t end = text.find(separator, begin);
+    fields.push_back(text.substr(begin, end == std::string::npos ? std::string::npos : end - begin));
+    if (end == std::string::npos) return fields;
+    begin = end + 1;
+  }
+}
+
 std::vector<std::string> SplitTokens(const std::string& text, const std::string& extra_separators) {
   const std::string separators = " \t\r\n" + extra_separators;
   std::vector<std::string> tokens;

@@ -16,6 +16,9 @@ std::vector<TextLine> ReadNonBlankLines(const std::string& path);
 // Splits on whitespace and on any of `extra_separators` (e.g. "," for Tsukuba).
 std::vector<std::string> SplitTokens(const std::string& text, const std::string& extra_separators = "");
 
+// Splits at every `separator`, keeping empty fields: "a,,b," is {"a", "", "b", ""} (CSV rows, TSV manifests).
+std::vector<std::string> SplitFields(const std::string& text, char separator);
+
 // Parses one finite double that uses the whole token; otherwise throws InputError naming file and line.
 double ParseFiniteDouble(const std::string& token, const std::string& path, int line);
 
