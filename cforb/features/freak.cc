@@ -60,6 +60,8 @@ std::array<OrientationPair, FreakPattern::kNumOrientationPairs> BuildOrientation
   const auto& unit = FreakPattern::UnitPattern();
   std::array<OrientationPair, FreakPattern::kNumOrientationPairs> pairs;
   int index = 0;
+  // FieldMeans's upright pass computes only the fields these pairs read.
+  static_assert(5 * 6 == FreakPattern::kOrientationFields, "orientation pairs use rings 0-4 only");
   for (int ring = 0; ring < 5; ++ring) {
     const int base = 6 * ring;
     auto add = [&](int a, int b) {
@@ -153,9 +155,10 @@ inline float BoxMean(const int32_t* integral, int stride, float x, float y, floa
   return static_cast<float>(BoxSum(integral, stride, s, v0, v1) / area);
 }
 
+// The first `count` fields' means.
 void FieldMeansAt(const int32_t* integral, int stride, float x, float y, const FreakPattern::ScaledField* fields,
-                  float cos_a, float sin_a, float* means) {
-  for (int i = 0; i < FreakPattern::kNumFields; ++i) {
+                  int count, float cos_a, float sin_a, float* means) {
+  for (int i = 0; i < count; ++i) {
     const FreakPattern::ScaledField& f = fields[i];
     means[i] = BoxMean(integral, stride, x + cos_a * f.px - sin_a * f.py, y + sin_a * f.px + cos_a * f.py, f.half,
                        f.area);
@@ -232,10 +235,14 @@ bool FreakPattern::FieldMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, f
   const auto* data = integral.ptr<int32_t>();
   const int stride = static_cast<int>(integral.step1());
   const ScaledField* fields = &scaled_fields_[static_cast<size_t>(scale) * kNumFields];
-  FieldMeansAt(data, stride, x, y, fields, 1.0f, 0.0f, means);
-  if (!options_.orientation_normalized) return true;
+  if (!options_.orientation_normalized) {
+    FieldMeansAt(data, stride, x, y, fields, kNumFields, 1.0f, 0.0f, means);
+    return true;
+  }
   // Orientation (paper eq. 3): O = 1/M sum over the long pairs of (I(Pa) - I(Pb)) (Pa - Pb) / |Pa - Pb|, on the
-  // upright pattern; 1/M does not change the angle.
+  // upright pattern; 1/M does not change the angle. The pairs use only the five outer rings, so the upright pass
+  // computes just those 30 fields (the rotated pass below overwrites all 43).
+  FieldMeansAt(data, stride, x, y, fields, kOrientationFields, 1.0f, 0.0f, means);
   float ox = 0.0f;
   float oy = 0.0f;
   for (const OrientationPair& pair : OrientationPairs()) {
@@ -244,7 +251,7 @@ bool FreakPattern::FieldMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, f
     oy += diff * pair.dy;
   }
   const float angle = std::atan2(oy, ox);
-  FieldMeansAt(data, stride, x, y, fields, std::cos(angle), std::sin(angle), means);
+  FieldMeansAt(data, stride, x, y, fields, kNumFields, std::cos(angle), std::sin(angle), means);
   float degrees = angle * static_cast<float>(180.0 / kPi);
   if (degrees < 0.0f) degrees += 360.0f;
   keypoint->angle = degrees;

@@ -40,6 +40,8 @@ class FreakPattern {
   static constexpr int kNumFields = 43;
   static constexpr int kNumOrientationPairs = 45;
   static constexpr int kScalesPerOctave = 16;
+  // The five outer rings (fields 0-29), the only ones the orientation pairs use.
+  static constexpr int kOrientationFields = 30;
 
   explicit FreakPattern(const FreakOptions& options);
 
