@@ -1,7 +1,12 @@
 #include "cforb/features/orb_corners.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace cforb {
 namespace {
@@ -9,26 +14,95 @@ namespace {
 // cv::ORB's Harris response (orb.cpp, HarrisResponses) with its constants and its float evaluation order, so the
 // ranking -- and therefore the kept keypoints -- match ORB's bit for bit. This file is compiled with
 // -ffp-contract=off so that a -march=native build cannot fuse the products differently from OpenCV's build.
+constexpr int kBlock = 7;
+constexpr int kHalf = kBlock / 2;
+
+// The structure-tensor sums a = sum ix^2, b = sum iy^2, c = sum ix iy of the 7x7 block at `origin` (its top-left
+// pixel), with ORB's 3x3 Sobel gradients.
+struct Tensor {
+  int a = 0, b = 0, c = 0;
+};
+
+Tensor TensorScalar(const uchar* origin, int step) {
+  Tensor t;
+  for (int row = 0; row < kBlock; ++row) {
+    for (int col = 0; col < kBlock; ++col) {
+      const uchar* p = origin + row * step + col;
+      const int ix = (p[1] - p[-1]) * 2 + (p[-step + 1] - p[-step - 1]) + (p[step + 1] - p[step - 1]);
+      const int iy = (p[step] - p[-step]) * 2 + (p[step - 1] - p[-step - 1]) + (p[step + 1] - p[-step + 1]);
+      t.a += ix * ix;
+      t.b += iy * iy;
+      t.c += ix * iy;
+    }
+  }
+  return t;
+}
+
+#if defined(__SSE2__)
+// The same integer sums with the block's 7 columns in 16-bit lanes (the 8th lane masked off): |ix|, |iy| <= 1020,
+// so the products and their pairwise sums (_mm_madd_epi16) fit, and the totals are exactly the scalar ones.
+// Reads 16 bytes from origin - 1 on each of the 9 rows: the caller checks they are inside the image.
+struct RowLanes {
+  __m128i left, centre, right;  // columns -1..6, 0..7, 1..8 of the block, as 16-bit lanes
+};
+
+inline RowLanes LoadRow(const uchar* p) {
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i bytes = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p - 1));
+  return {_mm_unpacklo_epi8(bytes, zero), _mm_unpacklo_epi8(_mm_srli_si128(bytes, 1), zero),
+          _mm_unpacklo_epi8(_mm_srli_si128(bytes, 2), zero)};
+}
+
+inline int HorizontalSum(__m128i v) {
+  v = _mm_add_epi32(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(1, 0, 3, 2)));
+  v = _mm_add_epi32(v, _mm_shuffle_epi32(v, _MM_SHUFFLE(2, 3, 0, 1)));
+  return _mm_cvtsi128_si32(v);
+}
+
+Tensor TensorSse2(const uchar* origin, int step) {
+  const __m128i seven_lanes = _mm_setr_epi16(-1, -1, -1, -1, -1, -1, -1, 0);
+  __m128i a = _mm_setzero_si128(), b = a, c = a;
+  RowLanes above = LoadRow(origin - step), here = LoadRow(origin);
+  for (int row = 0; row < kBlock; ++row) {
+    const RowLanes below = LoadRow(origin + (row + 1) * step);
+    // ix = (p[1] - p[-1]) * 2 + (p[-step+1] - p[-step-1]) + (p[step+1] - p[step-1]), iy likewise down the rows.
+    __m128i ix = _mm_sub_epi16(here.right, here.left);
+    ix = _mm_add_epi16(_mm_add_epi16(ix, ix), _mm_add_epi16(_mm_sub_epi16(above.right, above.left),
+                                                            _mm_sub_epi16(below.right, below.left)));
+    __m128i iy = _mm_sub_epi16(below.centre, above.centre);
+    iy = _mm_add_epi16(_mm_add_epi16(iy, iy), _mm_add_epi16(_mm_sub_epi16(below.left, above.left),
+                                                            _mm_sub_epi16(below.right, above.right)));
+    ix = _mm_and_si128(ix, seven_lanes);
+    iy = _mm_and_si128(iy, seven_lanes);
+    a = _mm_add_epi32(a, _mm_madd_epi16(ix, ix));
+    b = _mm_add_epi32(b, _mm_madd_epi16(iy, iy));
+    c = _mm_add_epi32(c, _mm_madd_epi16(ix, iy));
+    above = here;
+    here = below;
+  }
+  Tensor t;
+  t.a = HorizontalSum(a);
+  t.b = HorizontalSum(b);
+  t.c = HorizontalSum(c);
+  return t;
+}
+#endif
+
 void HarrisResponses(const cv::Mat& image, std::vector<cv::KeyPoint>* keypoints) {
-  constexpr int kBlock = 7;
-  constexpr int kHalf = kBlock / 2;
   constexpr float kHarrisK = 0.04f;
   const float scale = 1.f / ((1 << 2) * kBlock * 255.f);
   const float scale_sq_sq = scale * scale * scale * scale;
   const int step = static_cast<int>(image.step);
   for (cv::KeyPoint& kp : *keypoints) {
-    const uchar* origin = image.ptr<uchar>(cvRound(kp.pt.y) - kHalf) + (cvRound(kp.pt.x) - kHalf);
-    int a = 0, b = 0, c = 0;
-    for (int row = 0; row < kBlock; ++row) {
-      for (int col = 0; col < kBlock; ++col) {
-        const uchar* p = origin + row * step + col;
-        const int ix = (p[1] - p[-1]) * 2 + (p[-step + 1] - p[-step - 1]) + (p[step + 1] - p[step - 1]);
-        const int iy = (p[step] - p[-step]) * 2 + (p[step - 1] - p[-step - 1]) + (p[step + 1] - p[-step + 1]);
-        a += ix * ix;
-        b += iy * iy;
-        c += ix * iy;
-      }
-    }
+    const int x0 = cvRound(kp.pt.x) - kHalf;
+    const uchar* origin = image.ptr<uchar>(cvRound(kp.pt.y) - kHalf) + x0;
+#if defined(__SSE2__)
+    // The 16-byte row loads reach column x0 + 14; nearer the right border the scalar loop does the block.
+    const Tensor t = x0 + 15 <= image.cols ? TensorSse2(origin, step) : TensorScalar(origin, step);
+#else
+    const Tensor t = TensorScalar(origin, step);
+#endif
+    const int a = t.a, b = t.b, c = t.c;
     kp.response = ((float)a * b - (float)c * c - kHarrisK * ((float)a + b) * ((float)a + b)) * scale_sq_sq;
   }
 }
