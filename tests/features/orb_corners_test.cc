@@ -61,6 +61,8 @@ TEST(OrbCornerDetector, SameKeypointsAsOrbOnTexture) {
   options.fast_threshold = 10;
   ASSERT_GT(DetectWithOrb(image, options).size(), 700u);
   ExpectSameAsOrb(image, options);
+  options.edge_threshold = 12;  // FAST runs on the interior from 4 px: its margin right at FAST's reach
+  ExpectSameAsOrb(image, options);
   options.edge_threshold = OrbCornerOptions::kMinEdgeThreshold;  // Harris block right at the image border
   ExpectSameAsOrb(image, options);
 }
