@@ -14,6 +14,15 @@
 #include <emmintrin.h>
 #endif
 
+// The AVX2 kernels are compiled for AVX2 by function attribute and chosen at run time, so the default
+// (x86-64 baseline) build uses them on CPUs that have AVX2 and stays portable.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define CFORB_FREAK_AVX2 1
+#include <immintrin.h>
+#else
+#define CFORB_FREAK_AVX2 0
+#endif
+
 namespace cforb {
 namespace {
 
@@ -165,6 +174,111 @@ void FieldMeansAt(const int32_t* integral, int stride, float x, float y, const F
   }
 }
 
+
+#if CFORB_FREAK_AVX2
+// Four fields at a time: the scalar BoxMean's float and double operations, in the same order, one field per lane
+// (float lanes for the geometry, double lanes for the bilinear sums), so the means are bit-identical to the
+// portable path; the four integral samples of a row pair come from one 64-bit gather each.
+
+// [I(u, v) for the four lanes] on one integral row pair: row value + fu * (next column - column).
+__attribute__((target("avx2"))) inline __m256d RowSamples(const int32_t* integral, __m128i index, __m256d fu) {
+  const __m256i pairs = _mm256_i32gather_epi64(reinterpret_cast<const long long*>(integral), index, 4);
+  const __m256i split = _mm256_permutevar8x32_epi32(pairs, _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7));
+  const __m128i at = _mm256_castsi256_si128(split);
+  const __m128i next = _mm256_extracti128_si256(split, 1);
+  return _mm256_add_pd(_mm256_cvtepi32_pd(at), _mm256_mul_pd(fu, _mm256_cvtepi32_pd(_mm_sub_epi32(next, at))));
+}
+
+// I(u, v) for the four lanes: the rows iv and iv + 1 at column u, blended by fv.
+__attribute__((target("avx2"))) inline __m256d IntegralSamples(const int32_t* integral, __m128i row_offset,
+                                                              __m128i stride, __m128i iu, __m256d fu, __m256d fv) {
+  const __m128i index = _mm_add_epi32(row_offset, iu);
+  const __m256d top = RowSamples(integral, index, fu);
+  const __m256d bottom = RowSamples(integral, _mm_add_epi32(index, stride), fu);
+  return _mm256_add_pd(top, _mm256_mul_pd(fv, _mm256_sub_pd(bottom, top)));
+}
+
+// Fraction v - (int)v of four floats, widened to double as the scalar code does.
+__attribute__((target("avx2"))) inline __m256d Fraction(__m128 v, __m128i iv) {
+  return _mm256_cvtps_pd(_mm_sub_ps(v, _mm_cvtepi32_ps(iv)));
+}
+
+// The first `count` (a multiple of 4) lanes of `fields`; same arithmetic as FieldMeansAt.
+__attribute__((target("avx2"))) void FieldMeansAvx2(const int32_t* integral, int stride, float x, float y,
+                                                    const FreakPattern::FieldLanes& fields, int count, float cos_a,
+                                                    float sin_a, float* means) {
+  const __m128 vx = _mm_set1_ps(x), vy = _mm_set1_ps(y);
+  const __m128 vcos = _mm_set1_ps(cos_a), vsin = _mm_set1_ps(sin_a), half_pixel = _mm_set1_ps(0.5f);
+  const __m128i vstride = _mm_set1_epi32(stride);
+  for (int i = 0; i < count; i += 4) {
+    const __m128 px = _mm_loadu_ps(fields.px + i), py = _mm_loadu_ps(fields.py + i);
+    const __m128 half = _mm_loadu_ps(fields.half + i);
+    // x + cos_a * px - sin_a * py and y + sin_a * px + cos_a * py, then + 0.5 -+ half, as BoxMean.
+    const __m128 cx = _mm_add_ps(_mm_sub_ps(_mm_add_ps(vx, _mm_mul_ps(vcos, px)), _mm_mul_ps(vsin, py)), half_pixel);
+    const __m128 cy = _mm_add_ps(_mm_add_ps(_mm_add_ps(vy, _mm_mul_ps(vsin, px)), _mm_mul_ps(vcos, py)), half_pixel);
+    const __m128 u0 = _mm_sub_ps(cx, half), u1 = _mm_add_ps(cx, half);
+    const __m128 v0 = _mm_sub_ps(cy, half), v1 = _mm_add_ps(cy, half);
+    const __m128i iu0 = _mm_cvttps_epi32(u0), iu1 = _mm_cvttps_epi32(u1);
+    const __m128i iv0 = _mm_cvttps_epi32(v0), iv1 = _mm_cvttps_epi32(v1);
+    const __m256d fu0 = Fraction(u0, iu0), fu1 = Fraction(u1, iu1);
+    const __m256d fv0 = Fraction(v0, iv0), fv1 = Fraction(v1, iv1);
+    const __m128i row0 = _mm_mullo_epi32(iv0, vstride), row1 = _mm_mullo_epi32(iv1, vstride);
+    const __m256d i00 = IntegralSamples(integral, row0, vstride, iu0, fu0, fv0);
+    const __m256d i10 = IntegralSamples(integral, row0, vstride, iu1, fu1, fv0);
+    const __m256d i01 = IntegralSamples(integral, row1, vstride, iu0, fu0, fv1);
+    const __m256d i11 = IntegralSamples(integral, row1, vstride, iu1, fu1, fv1);
+    // BoxSum's order: I(u1, v1) - I(u0, v1) - I(u1, v0) + I(u0, v0).
+    const __m256d sum = _mm256_add_pd(_mm256_sub_pd(_mm256_sub_pd(i11, i01), i10), i00);
+    _mm_storeu_ps(means + i, _mm256_cvtpd_ps(_mm256_div_pd(sum, _mm256_loadu_pd(fields.area + i))));
+  }
+}
+
+// The 512 comparisons, eight per byte: gather the eight a- and b-means, compare, keep the sign bits.
+__attribute__((target("avx2"))) void CompareAvx2(const float* means, const int32_t* a, const int32_t* b,
+                                                 uint8_t* row) {
+  for (int byte = 0; byte < Freak::kDescriptorBytes; ++byte) {
+    const __m256i ia = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + 8 * byte));
+    const __m256i ib = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b + 8 * byte));
+    const __m256 ma = _mm256_i32gather_ps(means, ia, 4);
+    const __m256 mb = _mm256_i32gather_ps(means, ib, 4);
+    row[byte] = static_cast<uint8_t>(_mm256_movemask_ps(_mm256_cmp_ps(ma, mb, _CMP_GT_OQ)));
+  }
+}
+
+bool CpuHasAvx2() { return __builtin_cpu_supports("avx2"); }
+#else
+bool CpuHasAvx2() { return false; }
+#endif
+
+// The pair table as two index arrays (the AVX2 comparison gathers by them).
+struct PairIndices {
+  int32_t a[512];
+  int32_t b[512];
+};
+
+const PairIndices& PairIndexArrays() {
+  static const PairIndices indices = [] {
+    PairIndices p;
+    for (int k = 0; k < 512; ++k) {
+      p.a[k] = FreakPairs()[k].a;
+      p.b[k] = FreakPairs()[k].b;
+    }
+    return p;
+  }();
+  return indices;
+}
+
+// A byte at a time and without branches: the outcomes are close to coin flips, so branches mispredict.
+void ComparePortable(const float* means, uint8_t* row) {
+  const auto& pairs = FreakPairs();
+  for (int byte = 0; byte < Freak::kDescriptorBytes; ++byte) {
+    const FreakPair* p = &pairs[8 * byte];
+    unsigned bits = 0;
+    for (int k = 0; k < 8; ++k) bits |= static_cast<unsigned>(means[p[k].a] > means[p[k].b]) << k;
+    row[byte] = static_cast<uint8_t>(bits);
+  }
+}
+
 }  // namespace
 
 void FreakOptions::Check() const {
@@ -200,6 +314,18 @@ FreakPattern::FreakPattern(const FreakOptions& options) : options_(options) {
       f.area = 4.0 * f.half * f.half;
     }
   }
+  // The same fields as lanes; the pad lanes repeat the centre field so that their samples stay inside the image.
+  field_lanes_.resize(num_scales_);
+  for (int k = 0; k < num_scales_; ++k) {
+    for (int i = 0; i < kLaneFields; ++i) {
+      const ScaledField& f = scaled_fields_[static_cast<size_t>(k) * kNumFields + std::min(i, kNumFields - 1)];
+      field_lanes_[k].px[i] = f.px;
+      field_lanes_[k].py[i] = f.py;
+      field_lanes_[k].half[i] = f.half;
+      field_lanes_[k].area[i] = f.area;
+    }
+  }
+  use_avx2_ = options_.allow_avx2 && CpuHasAvx2();
 }
 
 cv::Mat FreakPattern::Integral(const cv::Mat& gray) {
@@ -222,6 +348,13 @@ float FreakPattern::RadiusFor(const cv::KeyPoint& keypoint) const {
 }
 
 bool FreakPattern::FieldMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, float* means) const {
+  float lanes[kLaneFields];
+  if (!LaneMeans(integral, keypoint, lanes)) return false;
+  std::copy(lanes, lanes + kNumFields, means);
+  return true;
+}
+
+bool FreakPattern::LaneMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, float* means) const {
   const float x = keypoint->pt.x;
   const float y = keypoint->pt.y;
   const int cols = integral.cols - 1;
@@ -235,14 +368,23 @@ bool FreakPattern::FieldMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, f
   const auto* data = integral.ptr<int32_t>();
   const int stride = static_cast<int>(integral.step1());
   const ScaledField* fields = &scaled_fields_[static_cast<size_t>(scale) * kNumFields];
+  auto field_means = [&](int count, float cos_a, float sin_a) {
+#if CFORB_FREAK_AVX2
+    if (use_avx2_) {
+      FieldMeansAvx2(data, stride, x, y, field_lanes_[scale], (count + 3) / 4 * 4, cos_a, sin_a, means);
+      return;
+    }
+#endif
+    FieldMeansAt(data, stride, x, y, fields, count, cos_a, sin_a, means);
+  };
   if (!options_.orientation_normalized) {
-    FieldMeansAt(data, stride, x, y, fields, kNumFields, 1.0f, 0.0f, means);
+    field_means(kNumFields, 1.0f, 0.0f);
     return true;
   }
   // Orientation (paper eq. 3): O = 1/M sum over the long pairs of (I(Pa) - I(Pb)) (Pa - Pb) / |Pa - Pb|, on the
   // upright pattern; 1/M does not change the angle. The pairs use only the five outer rings, so the upright pass
-  // computes just those 30 fields (the rotated pass below overwrites all 43).
-  FieldMeansAt(data, stride, x, y, fields, kOrientationFields, 1.0f, 0.0f, means);
+  // computes just those fields.
+  field_means(kOrientationFields, 1.0f, 0.0f);
   float ox = 0.0f;
   float oy = 0.0f;
   for (const OrientationPair& pair : OrientationPairs()) {
@@ -251,7 +393,7 @@ bool FreakPattern::FieldMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, f
     oy += diff * pair.dy;
   }
   const float angle = std::atan2(oy, ox);
-  FieldMeansAt(data, stride, x, y, fields, kNumFields, std::cos(angle), std::sin(angle), means);
+  field_means(kNumFields, std::cos(angle), std::sin(angle));
   float degrees = angle * static_cast<float>(180.0 / kPi);
   if (degrees < 0.0f) degrees += 360.0f;
   keypoint->angle = degrees;
@@ -283,7 +425,6 @@ void Freak::detectAndCompute(cv::InputArray image, cv::InputArray /*mask*/, std:
   if (gray.channels() == 4) cv::cvtColor(gray, gray, cv::COLOR_BGRA2GRAY);
 
   const cv::Mat integral = FreakPattern::Integral(gray);
-  const auto& pairs = FreakPairs();
   cv::Mat out(static_cast<int>(keypoints.size()), kDescriptorBytes, CV_8U);
   // Visiting keypoints top to bottom keeps the integral rows they read in cache (ORB returns them by level and
   // response, i.e. scattered); rows are written back in the caller's order.
@@ -291,18 +432,19 @@ void Freak::detectAndCompute(cv::InputArray image, cv::InputArray /*mask*/, std:
   std::iota(by_row.begin(), by_row.end(), 0);
   std::stable_sort(by_row.begin(), by_row.end(), [&](int i, int j) { return keypoints[i].pt.y < keypoints[j].pt.y; });
   std::vector<uint8_t> fits(keypoints.size(), 0);
-  float means[FreakPattern::kNumFields];
+  float means[FreakPattern::kLaneFields];
+  const PairIndices& indices = PairIndexArrays();
   for (int i : by_row) {
-    fits[i] = pattern_.FieldMeans(integral, &keypoints[i], means);
+    fits[i] = pattern_.LaneMeans(integral, &keypoints[i], means);
     if (!fits[i]) continue;
-    // A byte at a time and without branches: the outcomes are close to coin flips, so branches mispredict.
     uint8_t* row = out.ptr<uint8_t>(i);
-    for (int byte = 0; byte < kDescriptorBytes; ++byte) {
-      const FreakPair* p = &pairs[8 * byte];
-      unsigned bits = 0;
-      for (int k = 0; k < 8; ++k) bits |= static_cast<unsigned>(means[p[k].a] > means[p[k].b]) << k;
-      row[byte] = static_cast<uint8_t>(bits);
+#if CFORB_FREAK_AVX2
+    if (pattern_.UsesAvx2()) {
+      CompareAvx2(means, indices.a, indices.b, row);
+      continue;
     }
+#endif
+    ComparePortable(means, row);
   }
   // Compact keypoints and rows together, in place (row `kept` <= i never overwrites an unread row).
   int kept = 0;

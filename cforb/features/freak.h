@@ -23,6 +23,9 @@ struct FreakOptions {
   float pattern_scale = 22.0f;
   // Octaves covered by the precomputed pattern scales, starting at half the reference size.
   int n_octaves = 4;
+  // Use the AVX2 kernels (box means four fields at a time, gathered comparisons) when the CPU has AVX2. They give
+  // bit-identical descriptors; false forces the portable path (the tests compare the two).
+  bool allow_avx2 = true;
 
   void Check() const;
 };
@@ -42,6 +45,8 @@ class FreakPattern {
   static constexpr int kScalesPerOctave = 16;
   // The five outer rings (fields 0-29), the only ones the orientation pairs use.
   static constexpr int kOrientationFields = 30;
+  // kNumFields rounded up to whole groups of four lanes (the AVX2 kernel's width).
+  static constexpr int kLaneFields = 44;
 
   explicit FreakPattern(const FreakOptions& options);
 
@@ -56,6 +61,9 @@ class FreakPattern {
   // degrees when orientation is normalised). Returns false, leaving everything untouched, when the pattern does
   // not fit inside the image.
   bool FieldMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, float* means) const;
+  // The same into kLaneFields floats (the first kNumFields are the means, the rest padding), without the copy.
+  bool LaneMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, float* means) const;
+  bool UsesAvx2() const { return use_avx2_; }
 
   // Pattern radius in pixels (the fit margin) for this keypoint.
   float RadiusFor(const cv::KeyPoint& keypoint) const;
@@ -66,6 +74,11 @@ class FreakPattern {
     float px, py, half;
     double area;
   };
+  // The fields of one scale as structure-of-arrays lanes, padded to kLaneFields, for the AVX2 kernel.
+  struct FieldLanes {
+    float px[kLaneFields], py[kLaneFields], half[kLaneFields];
+    double area[kLaneFields];
+  };
 
  private:
   int ScaleIndex(const cv::KeyPoint& keypoint) const;
@@ -74,6 +87,8 @@ class FreakPattern {
   int num_scales_ = 0;
   std::vector<float> scales_;  // pattern scale factor per index, relative to the reference keypoint size
   std::vector<ScaledField> scaled_fields_;  // kNumFields per scale index
+  std::vector<FieldLanes> field_lanes_;     // one per scale index
+  bool use_avx2_ = false;
 };
 
 class Freak : public cv::Feature2D {

@@ -1,5 +1,7 @@
 # Tests of features; add one cforb_add_test() per unit.
 cforb_add_test(features_freak_test SOURCES freak_test.cc LIBS cforb)
+# Its reference FREAK must round like freak.cc, also under CFORB_NATIVE.
+set_source_files_properties(freak_test.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 cforb_add_test(features_bucketing_test SOURCES bucketing_test.cc LIBS cforb)
 cforb_add_test(features_stereo_matcher_test SOURCES stereo_matcher_test.cc LIBS cforb)
 cforb_add_test(features_frontend_options_test SOURCES frontend_options_test.cc LIBS cforb)

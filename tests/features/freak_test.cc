@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <set>
@@ -399,6 +400,92 @@ TEST(Freak, UnitPatternGeometry) {
   // Odd rings are turned by 30 degrees against even ones.
   EXPECT_NEAR(std::atan2(unit[6].y, unit[6].x) - std::atan2(unit[0].y, unit[0].x), M_PI / 6, 1e-6);
   for (int i = 0; i < 42; ++i) EXPECT_NEAR(unit[i].sigma, 0.5f * std::hypot(unit[i].x, unit[i].y), 1e-6f) << i;
+}
+
+// A plain re-implementation of FREAK's documented arithmetic (one box at a time, all 43 fields in both passes,
+// the comparisons one by one), against which the optimised paths (the 30-field upright pass, the AVX2 lanes) must
+// be bit-identical. Default options, keypoints of the reference size (pattern radius 22 px).
+struct ReferenceFreak {
+  const cv::Mat integral;
+  explicit ReferenceFreak(const cv::Mat& gray) : integral(FreakPattern::Integral(gray)) {}
+
+  double At(float u, float v) const {
+    const int iu = static_cast<int>(u), iv = static_cast<int>(v);
+    const double fu = u - static_cast<float>(iu);
+    const double fv = v - static_cast<float>(iv);
+    const int32_t* p = integral.ptr<int32_t>(iv) + iu;
+    const int32_t* q = integral.ptr<int32_t>(iv + 1) + iu;
+    const double top = p[0] + fu * (p[1] - p[0]);
+    const double bottom = q[0] + fu * (q[1] - q[0]);
+    return top + fv * (bottom - top);
+  }
+
+  void Means(float x, float y, float cos_a, float sin_a, float* means) const {
+    constexpr float kScalePx = 22.0f;  // pattern_scale x the scale factor 1 of a size-31 keypoint
+    for (int i = 0; i < FreakPattern::kNumFields; ++i) {
+      const FreakField& f = FreakPattern::UnitPattern()[i];
+      const float px = f.x * kScalePx, py = f.y * kScalePx;
+      const float half = std::max(f.sigma * kScalePx, 0.5f);
+      const double area = 4.0 * half * half;
+      const float cx = x + cos_a * px - sin_a * py, cy = y + sin_a * px + cos_a * py;
+      const float u0 = cx + 0.5f - half, u1 = cx + 0.5f + half, v0 = cy + 0.5f - half, v1 = cy + 0.5f + half;
+      means[i] = static_cast<float>((At(u1, v1) - At(u0, v1) - At(u1, v0) + At(u0, v0)) / area);
+    }
+  }
+
+  // The descriptor and angle (degrees) of a keypoint whose pattern fits.
+  std::vector<uint8_t> Describe(const cv::Point2f& pt, float* angle_degrees) const {
+    float means[FreakPattern::kNumFields];
+    Means(pt.x, pt.y, 1.0f, 0.0f, means);
+    float ox = 0.0f, oy = 0.0f;
+    const auto& unit = FreakPattern::UnitPattern();
+    for (int ring = 0; ring < 5; ++ring) {
+      auto add = [&](int a, int b) {
+        const float dx = unit[a].x - unit[b].x, dy = unit[a].y - unit[b].y;
+        const float norm = std::sqrt(dx * dx + dy * dy);
+        const float diff = means[a] - means[b];
+        ox += diff * (dx / norm);
+        oy += diff * (dy / norm);
+      };
+      for (int k = 0; k < 3; ++k) add(6 * ring + k, 6 * ring + k + 3);
+      for (int k = 0; k < 6; ++k) add(6 * ring + k, 6 * ring + (k + 2) % 6);
+    }
+    const float angle = std::atan2(oy, ox);
+    Means(pt.x, pt.y, std::cos(angle), std::sin(angle), means);
+    *angle_degrees = angle * static_cast<float>(180.0 / 3.14159265358979323846);
+    if (*angle_degrees < 0.0f) *angle_degrees += 360.0f;
+    std::vector<uint8_t> bits(Freak::kDescriptorBytes, 0);
+    for (int k = 0; k < 512; ++k) {
+      if (means[FreakPairs()[k].a] > means[FreakPairs()[k].b]) bits[k / 8] |= static_cast<uint8_t>(1u << (k % 8));
+    }
+    return bits;
+  }
+};
+
+// Every optimised path (AVX2 when the CPU has it, the portable one always) against the reference, on a real frame.
+TEST(FreakRealData, DescriptorsBitIdenticalToTheReference) {
+  CFORB_DATA_ROOT_OR_SKIP(root);
+  const cv::Mat image = Frame06(root, 3);
+  std::vector<cv::KeyPoint> detected = DetectOrb(image, 1500);
+  for (cv::KeyPoint& kp : detected) kp.size = Freak::kReferenceKeypointSize;
+  const ReferenceFreak reference(image);
+  for (bool allow_avx2 : {true, false}) {
+    FreakOptions options;
+    options.allow_avx2 = allow_avx2;
+    std::vector<cv::KeyPoint> keypoints = detected;
+    cv::Mat descriptors;
+    Freak::create(options)->compute(image, keypoints, descriptors);
+    ASSERT_GT(keypoints.size(), 1000u);
+    int differing = 0;
+    for (size_t k = 0; k < keypoints.size(); ++k) {
+      float angle = 0.0f;
+      const std::vector<uint8_t> expected = reference.Describe(keypoints[k].pt, &angle);
+      const bool same = angle == keypoints[k].angle &&
+                        std::memcmp(expected.data(), descriptors.ptr<uint8_t>(static_cast<int>(k)), 64) == 0;
+      differing += same ? 0 : 1;
+    }
+    EXPECT_EQ(differing, 0) << "of " << keypoints.size() << (allow_avx2 ? " (AVX2 allowed)" : " (portable)");
+  }
 }
 
 }  // namespace
