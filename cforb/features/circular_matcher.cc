@@ -20,23 +20,31 @@ struct Window {
 
 // Best descriptor match of `query` among the grid entries inside `window`; ties go to the lower id.
 // Returns -1 when the best is not below `ratio` times the second best (an ambiguous window).
-template <typename DescriptorOf>
-int BestInWindow(const FeatureGrid& grid, const Window& window, const uint8_t* query, const DescriptorDistance& distance,
-                 double ratio, DescriptorOf&& descriptor_of, int* best_distance) {
+template <typename Pop, typename DescriptorOf>
+CFORB_ALWAYS_INLINE int BestInWindow(const FeatureGrid& grid, const Window& window, const uint8_t* query,
+                                     const DescriptorDistance& distance, double ratio, DescriptorOf&& descriptor_of,
+                                     int* best_distance) {
   int best = -1;
   int second = kNoMatch;
   *best_distance = kNoMatch;
-  grid.ForEachInWindow(window.center, window.half, [&](int id, const cv::Point2f&) {
-    const int d = distance(query, descriptor_of(id));
-    if (d == kNoMatch) return;
-    if (d < *best_distance || (d == *best_distance && id < best)) {
-      second = *best_distance;
-      *best_distance = d;
-      best = id;
-    } else if (d < second) {
-      second = d;
+  const FeatureGrid::Cells cells = grid.CellsOf(window.center, window.half);
+  for (int cy = cells.y0; cy <= cells.y1; ++cy) {
+    for (int cx = cells.x0; cx <= cells.x1; ++cx) {
+      for (int k = grid.Begin(cx, cy), end = grid.End(cx, cy); k < end; ++k) {
+        if (!grid.InWindow(k, window.center, window.half)) continue;
+        const int id = grid.Id(k);
+        const int d = distance.With<Pop>(query, descriptor_of(id));
+        if (d == kNoMatch) continue;
+        if (d < *best_distance || (d == *best_distance && id < best)) {
+          second = *best_distance;
+          *best_distance = d;
+          best = id;
+        } else if (d < second) {
+          second = d;
+        }
+      }
     }
-  });
+  }
   if (best >= 0 && ratio < 1.0 && second != kNoMatch && *best_distance >= ratio * second) return -1;
   return best;
 }
@@ -61,6 +69,68 @@ Eigen::Vector3d TriangulateClamped(const StereoRig& rig, const cv::Point2f& left
   cv::Point2f r = right;
   r.x = std::min<float>(r.x, left.x - kMinPredictionDisparity);
   return TriangulateStereo(rig, left, r);
+}
+
+// Everything the per-match loop search reads.
+struct LoopSearch {
+  const StereoFeatures& prev;
+  const StereoFeatures& cur;
+  const StereoRig& rig;
+  const FeatureGrid& prev_grid;
+  const FeatureGrid& right_grid;
+  const DescriptorDistance& distance;
+  const CircularMatchOptions& options;
+  Eigen::Isometry3d cur_from_prev;
+  Eigen::Isometry3d prev_from_cur;
+  bool predict;
+  int max_distance;
+};
+
+// The previous match a current match's loop closes through (prev = -1: none) and its current-left distance.
+struct Loop {
+  int prev = -1;
+  int distance = kNoMatch;
+};
+
+// The loop search of the current matches [begin, end): l_c -> best previous left in its window -> that match's
+// right r_p -> best current right in its window, which must be r_c.
+template <typename Pop>
+CFORB_ALWAYS_INLINE void FindLoops(const LoopSearch& s, int begin, int end, Loop* found) {
+  const StereoFeatures& prev = s.prev;
+  const StereoFeatures& cur = s.cur;
+  const CircularMatchOptions& options = s.options;
+  auto prev_left_descriptor = [&](int id) { return prev.left.descriptors.ptr<uint8_t>(prev.matches[id].left); };
+  auto cur_right_descriptor = [&](int id) { return cur.right.descriptors.ptr<uint8_t>(id); };
+  for (int c = begin; c < end; ++c) {
+    const cv::Point2f& lc = cur.left.keypoints[cur.matches[c].left].pt;
+    const cv::Point2f rc = cur.matches[c].RightPoint(cur.left);
+    std::optional<Eigen::Vector2d> predicted;
+    if (s.predict) predicted = PredictPixel(s.rig, s.prev_from_cur, TriangulateClamped(s.rig, lc, rc), false);
+    const Window prev_window =
+        MakeWindow(lc, options.prev_left_window_half, predicted, options.predicted_window_half);
+    int d_prev = kNoMatch;
+    const int p = BestInWindow<Pop>(s.prev_grid, prev_window, cur.left.descriptors.ptr<uint8_t>(cur.matches[c].left),
+                                    s.distance, options.ratio, prev_left_descriptor, &d_prev);
+    if (p < 0 || d_prev > s.max_distance) continue;
+
+    const StereoMatch& pm = prev.matches[p];
+    const cv::Point2f& lp = prev.left.keypoints[pm.left].pt;
+    const cv::Point2f rp = pm.RightPoint(prev.left);
+    predicted.reset();
+    if (s.predict) predicted = PredictPixel(s.rig, s.cur_from_prev, TriangulateClamped(s.rig, lp, rp), true);
+    const Window right_window =
+        MakeWindow(rp, options.cur_right_window_half, predicted, options.predicted_window_half);
+    int d_right = kNoMatch;
+    const int r = BestInWindow<Pop>(s.right_grid, right_window, prev.right.descriptors.ptr<uint8_t>(pm.right),
+                                    s.distance, options.ratio, cur_right_descriptor, &d_right);
+    if (r != cur.matches[c].right || d_right > s.max_distance) continue;
+    found[c] = {p, d_prev};
+  }
+}
+
+// The same with the POPCNT instruction (call only when HasPopcntInstruction()).
+void FindLoopsPopcnt(const LoopSearch& s, int begin, int end, Loop* found) {
+  FindLoops<HardwarePopCount>(s, begin, end, found);
 }
 
 }  // namespace
@@ -104,40 +174,29 @@ std::vector<CircularMatch> MatchCircular(const StereoFeatures& prev, const Stere
   }
   const FeatureGrid right_grid(right_points, right_ids, image_size);
 
-  const bool predict = options.use_motion_prediction && cur_from_prev.has_value();
-  const Eigen::Isometry3d prev_from_cur = predict ? cur_from_prev->inverse() : Eigen::Isometry3d::Identity();
-  const int max_distance = static_cast<int>(options.max_distance_fraction * distance.Bits());
-  auto prev_left_descriptor = [&](int id) { return prev.left.descriptors.ptr<uint8_t>(prev.matches[id].left); };
-  auto cur_right_descriptor = [&](int id) { return cur.right.descriptors.ptr<uint8_t>(id); };
+  LoopSearch search{prev, cur, rig, prev_grid, right_grid, distance, options, {}, {}, false, 0};
+  search.predict = options.use_motion_prediction && cur_from_prev.has_value();
+  if (search.predict) {
+    search.cur_from_prev = *cur_from_prev;
+    search.prev_from_cur = cur_from_prev->inverse();
+  }
+  search.max_distance = static_cast<int>(options.max_distance_fraction * distance.Bits());
+  const int num_cur = static_cast<int>(cur.matches.size());
+  std::vector<Loop> found(num_cur);
+  if (HasPopcntInstruction()) {
+    FindLoopsPopcnt(search, 0, num_cur, found.data());
+  } else {
+    FindLoops<SwarPopCount>(search, 0, num_cur, found.data());
+  }
 
   std::vector<int> owner(prev.matches.size(), -1);  // current match that closed a loop through each previous one
   std::vector<int> owner_distance(prev.matches.size(), kNoMatch);
-  for (int c = 0; c < static_cast<int>(cur.matches.size()); ++c) {
-    const cv::Point2f& lc = cur.left.keypoints[cur.matches[c].left].pt;
-    const cv::Point2f rc = cur.matches[c].RightPoint(cur.left);
-    std::optional<Eigen::Vector2d> predicted;
-    if (predict) predicted = PredictPixel(rig, prev_from_cur, TriangulateClamped(rig, lc, rc), false);
-    const Window prev_window =
-        MakeWindow(lc, options.prev_left_window_half, predicted, options.predicted_window_half);
-    int d_prev = kNoMatch;
-    const int p = BestInWindow(prev_grid, prev_window, cur.left.descriptors.ptr<uint8_t>(cur.matches[c].left),
-                               distance, options.ratio, prev_left_descriptor, &d_prev);
-    if (p < 0 || d_prev > max_distance) continue;
-
-    const StereoMatch& pm = prev.matches[p];
-    const cv::Point2f& lp = prev.left.keypoints[pm.left].pt;
-    const cv::Point2f rp = pm.RightPoint(prev.left);
-    predicted.reset();
-    if (predict) predicted = PredictPixel(rig, *cur_from_prev, TriangulateClamped(rig, lp, rp), true);
-    const Window right_window =
-        MakeWindow(rp, options.cur_right_window_half, predicted, options.predicted_window_half);
-    int d_right = kNoMatch;
-    const int r = BestInWindow(right_grid, right_window, prev.right.descriptors.ptr<uint8_t>(pm.right), distance,
-                               options.ratio, cur_right_descriptor, &d_right);
-    if (r != cur.matches[c].right || d_right > max_distance) continue;
-    if (d_prev < owner_distance[p]) {  // strictly smaller: on ties the earlier (lower) current match stays
+  for (int c = 0; c < num_cur; ++c) {
+    const int p = found[c].prev;
+    if (p < 0) continue;
+    if (found[c].distance < owner_distance[p]) {  // strictly smaller: on ties the earlier (lower) current match stays
       owner[p] = c;
-      owner_distance[p] = d_prev;
+      owner_distance[p] = found[c].distance;
     }
   }
 

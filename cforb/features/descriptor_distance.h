@@ -12,9 +12,12 @@ struct DescriptorDistance {
 
   int Bits() const { return 8 * bytes; }
   // kNoMatch when the cascade rejects the pair on its coarse bytes.
-  int operator()(const uint8_t* a, const uint8_t* b) const {
-    if (coarse_threshold >= 0) return CascadeHammingDistance(a, b, bytes, coarse_threshold);
-    return HammingDistance(a, b, bytes);
+  int operator()(const uint8_t* a, const uint8_t* b) const { return With<SwarPopCount>(a, b); }
+  // The same with a popcount policy (hamming.h), for the matchers' dispatched inner loops.
+  template <typename Pop>
+  CFORB_ALWAYS_INLINE int With(const uint8_t* a, const uint8_t* b) const {
+    if (coarse_threshold >= 0) return CascadeHammingDistanceWith<Pop>(a, b, bytes, coarse_threshold);
+    return HammingDistanceWith<Pop>(a, b, bytes);
   }
 };
 

@@ -16,18 +16,33 @@ class FeatureGrid {
   // Calls visit(id, point) for every point with |x - cx| <= half and |y - cy| <= half.
   template <typename Visit>
   void ForEachInWindow(const cv::Point2f& center, double half, Visit&& visit) const {
-    const int x0 = CellX(center.x - half), x1 = CellX(center.x + half);
-    const int y0 = CellY(center.y - half), y1 = CellY(center.y + half);
-    for (int cy = y0; cy <= y1; ++cy) {
-      for (int cx = x0; cx <= x1; ++cx) {
+    const Cells cells = CellsOf(center, half);
+    for (int cy = cells.y0; cy <= cells.y1; ++cy) {
+      for (int cx = cells.x0; cx <= cells.x1; ++cx) {
         const int cell = cy * cols_ + cx;
         for (int k = start_[cell]; k < start_[cell + 1]; ++k) {
-          const cv::Point2f& p = points_[k];
-          if (std::abs(p.x - center.x) <= half && std::abs(p.y - center.y) <= half) visit(ids_[k], p);
+          if (InWindow(k, center, half)) visit(ids_[k], points_[k]);
         }
       }
     }
   }
+
+  // The same walk by hand, for loops that must not go through a callback (the matchers' popcount-dispatched
+  // loops, whose distance cannot be inlined into a lambda): cells [x0, x1] x [y0, y1], entries [Begin, End) of
+  // each, and the exact window test of an entry.
+  struct Cells {
+    int x0, x1, y0, y1;
+  };
+  Cells CellsOf(const cv::Point2f& center, double half) const {
+    return {CellX(center.x - half), CellX(center.x + half), CellY(center.y - half), CellY(center.y + half)};
+  }
+  int Begin(int cx, int cy) const { return start_[cy * cols_ + cx]; }
+  int End(int cx, int cy) const { return start_[cy * cols_ + cx + 1]; }
+  bool InWindow(int k, const cv::Point2f& center, double half) const {
+    const cv::Point2f& p = points_[k];
+    return std::abs(p.x - center.x) <= half && std::abs(p.y - center.y) <= half;
+  }
+  int Id(int k) const { return ids_[k]; }
 
  private:
   int CellX(double x) const;

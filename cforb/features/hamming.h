@@ -19,29 +19,74 @@ inline int PopCount64(uint64_t x) {
 #endif
 }
 
-inline int HammingDistance(const uint8_t* a, const uint8_t* b, int bytes) {
+#if defined(__GNUC__) || defined(__clang__)
+#define CFORB_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define CFORB_ALWAYS_INLINE inline
+#endif
+
+// Popcount policies for the distance templates below. The matchers compile their inner loops once per policy and
+// choose at run time (HasPopcntInstruction()), so the default x86-64 build, which has no POPCNT, still uses the
+// instruction where the CPU has it. Both count the same bits: the distances are identical.
+struct SwarPopCount {
+  static CFORB_ALWAYS_INLINE int Count(uint64_t x) { return PopCount64(x); }
+};
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(__POPCNT__)
+// The instruction written as inline assembly, which the assembler takes whatever the target flags: a
+// target("popcnt") function could only be inlined into callers with the same target, and GCC compiles every
+// template in the distance chain on its own first. Run only when HasPopcntInstruction().
+struct HardwarePopCount {
+  static CFORB_ALWAYS_INLINE int Count(uint64_t x) {
+    uint64_t bits;
+    __asm__("popcntq %1, %0" : "=r"(bits) : "rm"(x) : "cc");
+    return static_cast<int>(bits);
+  }
+};
+inline bool HasPopcntInstruction() {
+  static const bool has = __builtin_cpu_supports("popcnt");
+  return has;
+}
+#else
+// Either the target has POPCNT, so PopCount64 already is the instruction, or it is not x86-64.
+using HardwarePopCount = SwarPopCount;
+inline bool HasPopcntInstruction() { return false; }
+#endif
+
+template <typename Pop>
+CFORB_ALWAYS_INLINE int HammingDistanceWith(const uint8_t* a, const uint8_t* b, int bytes) {
   int d = 0;
   int i = 0;
   for (; i + 8 <= bytes; i += 8) {
     uint64_t x, y;
     std::memcpy(&x, a + i, 8);
     std::memcpy(&y, b + i, 8);
-    d += PopCount64(x ^ y);
+    d += Pop::Count(x ^ y);
   }
-  for (; i < bytes; ++i) d += PopCount64(static_cast<uint64_t>(a[i] ^ b[i]));
+  for (; i < bytes; ++i) d += Pop::Count(static_cast<uint64_t>(a[i] ^ b[i]));
   return d;
+}
+
+inline int HammingDistance(const uint8_t* a, const uint8_t* b, int bytes) {
+  return HammingDistanceWith<SwarPopCount>(a, b, bytes);
 }
 
 constexpr int kNoMatch = std::numeric_limits<int>::max();
 
 // FREAK cascade (Alahi et al. 2012, section 4.3): the first 16 bytes hold the coarse, peripheral tests; only
 // when they differ by at most `coarse_threshold` bits is the remainder compared. Returns kNoMatch otherwise.
-inline int CascadeHammingDistance(const uint8_t* a, const uint8_t* b, int bytes, int coarse_threshold) {
+template <typename Pop>
+CFORB_ALWAYS_INLINE int CascadeHammingDistanceWith(const uint8_t* a, const uint8_t* b, int bytes,
+                                                   int coarse_threshold) {
   constexpr int kCoarseBytes = 16;
-  if (bytes <= kCoarseBytes) return HammingDistance(a, b, bytes);
-  const int coarse = HammingDistance(a, b, kCoarseBytes);
+  if (bytes <= kCoarseBytes) return HammingDistanceWith<Pop>(a, b, bytes);
+  const int coarse = HammingDistanceWith<Pop>(a, b, kCoarseBytes);
   if (coarse > coarse_threshold) return kNoMatch;
-  return coarse + HammingDistance(a + kCoarseBytes, b + kCoarseBytes, bytes - kCoarseBytes);
+  return coarse + HammingDistanceWith<Pop>(a + kCoarseBytes, b + kCoarseBytes, bytes - kCoarseBytes);
+}
+
+inline int CascadeHammingDistance(const uint8_t* a, const uint8_t* b, int bytes, int coarse_threshold) {
+  return CascadeHammingDistanceWith<SwarPopCount>(a, b, bytes, coarse_threshold);
 }
 
 }  // namespace cforb

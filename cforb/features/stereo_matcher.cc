@@ -129,35 +129,68 @@ bool InStereoBand(const cv::Point2f& left, const cv::Point2f& right, const Stere
          disparity <= options.max_disparity;
 }
 
+namespace {
+
+// The right features sorted by row, for the band searches.
+struct RowIndex {
+  std::vector<int> right_by_row;
+  std::vector<float> rows;
+};
+
+// Offers every in-band pair of the left features [begin, end) to both sides' bests. Every pair is visited once,
+// so the right side's best (for the mutual check) comes for free.
+template <typename Pop>
+CFORB_ALWAYS_INLINE void OfferBandPairs(const FeatureSet& left, const FeatureSet& right, const RowIndex& index,
+                                        const DescriptorDistance& distance, const StereoMatchOptions& options,
+                                        int begin, int end, Best* best_of_left, Best* best_of_right) {
+  const int num_right = static_cast<int>(index.rows.size());
+  // The row range is widened by a hair; InStereoBand() then decides exactly, as a brute-force search would.
+  const double slack = options.max_vertical_px + 1e-3;
+  for (int l = begin; l < end; ++l) {
+    const cv::Point2f& pl = left.keypoints[l].pt;
+    const uint8_t* dl = left.descriptors.ptr<uint8_t>(l);
+    auto it = std::lower_bound(index.rows.begin(), index.rows.end(), static_cast<float>(pl.y - slack));
+    for (int k = static_cast<int>(it - index.rows.begin()); k < num_right && index.rows[k] <= pl.y + slack; ++k) {
+      const int r = index.right_by_row[k];
+      if (!InStereoBand(pl, right.keypoints[r].pt, options)) continue;
+      const int d = distance.With<Pop>(dl, right.descriptors.ptr<uint8_t>(r));
+      if (d == kNoMatch) continue;
+      best_of_left[l].Offer(r, d);
+      best_of_right[r].Offer(l, d);
+    }
+  }
+}
+
+// The same with the POPCNT instruction (call only when HasPopcntInstruction()).
+void OfferBandPairsPopcnt(const FeatureSet& left, const FeatureSet& right, const RowIndex& index,
+                          const DescriptorDistance& distance, const StereoMatchOptions& options, int begin, int end,
+                          Best* best_of_left, Best* best_of_right) {
+  OfferBandPairs<HardwarePopCount>(left, right, index, distance, options, begin, end, best_of_left, best_of_right);
+}
+
+}  // namespace
+
 std::vector<StereoMatch> MatchStereo(const FeatureSet& left, const FeatureSet& right, const DescriptorDistance& distance,
                                      const StereoMatchOptions& options) {
   options.Check();
   const int num_left = static_cast<int>(left.keypoints.size());
   const int num_right = static_cast<int>(right.keypoints.size());
-  std::vector<int> right_by_row(num_right);
-  std::iota(right_by_row.begin(), right_by_row.end(), 0);
-  std::stable_sort(right_by_row.begin(), right_by_row.end(),
+  RowIndex index;
+  index.right_by_row.resize(num_right);
+  std::iota(index.right_by_row.begin(), index.right_by_row.end(), 0);
+  std::stable_sort(index.right_by_row.begin(), index.right_by_row.end(),
                    [&](int a, int b) { return right.keypoints[a].pt.y < right.keypoints[b].pt.y; });
-  std::vector<float> rows(num_right);
-  for (int k = 0; k < num_right; ++k) rows[k] = right.keypoints[right_by_row[k]].pt.y;
+  index.rows.resize(num_right);
+  for (int k = 0; k < num_right; ++k) index.rows[k] = right.keypoints[index.right_by_row[k]].pt.y;
 
-  // Every in-band pair is visited once, so the right side's best (for the mutual check) comes for free.
   std::vector<Best> best_of_left(num_left);
   std::vector<Best> best_of_right(num_right);
-  for (int l = 0; l < num_left; ++l) {
-    const cv::Point2f& pl = left.keypoints[l].pt;
-    const uint8_t* dl = left.descriptors.ptr<uint8_t>(l);
-    // The row range is widened by a hair; InStereoBand() then decides exactly, as a brute-force search would.
-    const double slack = options.max_vertical_px + 1e-3;
-    auto it = std::lower_bound(rows.begin(), rows.end(), static_cast<float>(pl.y - slack));
-    for (int k = static_cast<int>(it - rows.begin()); k < num_right && rows[k] <= pl.y + slack; ++k) {
-      const int r = right_by_row[k];
-      if (!InStereoBand(pl, right.keypoints[r].pt, options)) continue;
-      const int d = distance(dl, right.descriptors.ptr<uint8_t>(r));
-      if (d == kNoMatch) continue;
-      best_of_left[l].Offer(r, d);
-      best_of_right[r].Offer(l, d);
-    }
+  if (HasPopcntInstruction()) {
+    OfferBandPairsPopcnt(left, right, index, distance, options, 0, num_left, best_of_left.data(),
+                         best_of_right.data());
+  } else {
+    OfferBandPairs<SwarPopCount>(left, right, index, distance, options, 0, num_left, best_of_left.data(),
+                                 best_of_right.data());
   }
 
   const int max_distance = static_cast<int>(options.max_distance_fraction * distance.Bits());

@@ -158,6 +158,18 @@ TEST(StereoMatcherTest, RefinesDisparityToSubPixel) {
   }
 }
 
+// The matchers use the POPCNT instruction when the CPU has it (the brute force above counts with the portable SWAR
+// form, so SameMatches compares the two); here the two counts word by word, including the extremes.
+TEST(StereoMatcherTest, HardwareAndPortablePopCountAgree) {
+  std::mt19937_64 rng(11);
+  std::vector<uint64_t> words = {0, ~0ULL, 1, 1ULL << 63, 0x5555555555555555ULL};
+  for (int i = 0; i < 10000; ++i) words.push_back(rng() & rng());
+  for (uint64_t w : words) {
+    EXPECT_EQ(SwarPopCount::Count(w), __builtin_popcountll(w)) << w;
+    if (HasPopcntInstruction()) EXPECT_EQ(HardwarePopCount::Count(w), __builtin_popcountll(w)) << w;
+  }
+}
+
 TEST(StereoMatcherTest, CheckRejectsBadValues) {
   auto rejects = [](auto mutate) {
     StereoMatchOptions options;
