@@ -6,6 +6,7 @@ target_sources(cforb PRIVATE
   orb_corners.cc
   stereo_frontend.cc
   stereo_matcher.cc
+  worker.cc
 )
 target_sources(cforb PRIVATE freak.cc)
 # The Harris ranking must match OpenCV's build bit for bit, and FREAK's box means the portable build's, also under

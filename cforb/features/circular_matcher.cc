@@ -155,7 +155,8 @@ Eigen::Vector3d TriangulateStereo(const StereoRig& rig, const cv::Point2f& left,
 std::vector<CircularMatch> MatchCircular(const StereoFeatures& prev, const StereoFeatures& cur, const StereoRig& rig,
                                          const cv::Size& image_size, const DescriptorDistance& distance,
                                          const CircularMatchOptions& options,
-                                         const std::optional<Eigen::Isometry3d>& cur_from_prev) {
+                                         const std::optional<Eigen::Isometry3d>& cur_from_prev,
+                                         BackgroundWorker* worker) {
   options.Check();
   // Only previous-left features with a stereo partner can close a loop, so only those are indexed.
   std::vector<cv::Point2f> prev_points;
@@ -183,11 +184,15 @@ std::vector<CircularMatch> MatchCircular(const StereoFeatures& prev, const Stere
   search.max_distance = static_cast<int>(options.max_distance_fraction * distance.Bits());
   const int num_cur = static_cast<int>(cur.matches.size());
   std::vector<Loop> found(num_cur);
-  if (HasPopcntInstruction()) {
-    FindLoopsPopcnt(search, 0, num_cur, found.data());
-  } else {
-    FindLoops<SwarPopCount>(search, 0, num_cur, found.data());
-  }
+  // Each current match's loop is searched on its own, so the halves may run on two threads.
+  constexpr int kMinMatchesPerHalf = 64;
+  SplitInTwo(worker, num_cur, kMinMatchesPerHalf, [&](int begin, int end) {
+    if (HasPopcntInstruction()) {
+      FindLoopsPopcnt(search, begin, end, found.data());
+    } else {
+      FindLoops<SwarPopCount>(search, begin, end, found.data());
+    }
+  });
 
   std::vector<int> owner(prev.matches.size(), -1);  // current match that closed a loop through each previous one
   std::vector<int> owner_distance(prev.matches.size(), kNoMatch);

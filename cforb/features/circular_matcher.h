@@ -44,11 +44,13 @@ struct CircularMatch {
 };
 
 // Loops closed between `prev` and `cur`, at most one per previous match (the lowest current-left distance wins),
-// ordered by `cur`. `cur_from_prev` is used only with options.use_motion_prediction.
+// ordered by `cur`. `cur_from_prev` is used only with options.use_motion_prediction. With a `worker`, the loops of
+// the upper half of the current matches are searched on it (same result).
 std::vector<CircularMatch> MatchCircular(const StereoFeatures& prev, const StereoFeatures& cur, const StereoRig& rig,
                                          const cv::Size& image_size, const DescriptorDistance& distance,
                                          const CircularMatchOptions& options,
-                                         const std::optional<Eigen::Isometry3d>& cur_from_prev = std::nullopt);
+                                         const std::optional<Eigen::Isometry3d>& cur_from_prev = std::nullopt,
+                                         BackgroundWorker* worker = nullptr);
 
 // Point of a stereo match in its left camera: Z = f*b/d. Requires d > 0.
 Eigen::Vector3d TriangulateStereo(const StereoRig& rig, const cv::Point2f& left, const cv::Point2f& right);

@@ -57,7 +57,8 @@ struct FrontendOptions {
   // supplies stereo partners, and thinning it as hard as the left, independently, drops the partners of kept left
   // features (measured in docs/frontend.md), so it keeps more.
   int right_max_per_cell = 32;
-  // Left and right detection + description on two threads (the images are independent).
+  // Left and right detection + description on two threads (the images are independent), and the stereo and
+  // circular matching split in halves over the same two threads; the results are identical to one thread's.
   bool parallel_left_right = true;
 
   void Check() const;  // throws std::invalid_argument naming the bad field
@@ -83,6 +84,8 @@ class StereoFrontend {
   cv::Ptr<cv::Feature2D> descriptor_;
   std::unique_ptr<Frame> prev_;
   int64_t next_track_id_ = 0;
+  // The second thread of parallel_left_right, kept for the frontend's lifetime (null when serial).
+  std::unique_ptr<BackgroundWorker> worker_;
 };
 
 }  // namespace cforb

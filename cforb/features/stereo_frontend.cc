@@ -2,7 +2,6 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#include <thread>
 
 #include "cforb/features/frontend.h"
 
@@ -46,6 +45,7 @@ StereoFrontend::StereoFrontend(const FrontendOptions& options, const StereoRig& 
   if (!rig_.IsValid()) throw std::invalid_argument("StereoFrontend: the stereo rig needs f > 0 and baseline > 0");
   detector_ = CreateDetector(options_.extractor);
   descriptor_ = CreateDescriptor(options_.extractor);
+  if (options_.parallel_left_right) worker_ = std::make_unique<BackgroundWorker>();
 }
 
 StereoFrontend::~StereoFrontend() = default;
@@ -76,12 +76,17 @@ FrontendOutput StereoFrontend::Process(const cv::Mat& left, const cv::Mat& right
     cur->features.right =
         ExtractFeatures(right, right_options, *detector_, *descriptor_, &ms_detect_right, &ms_describe_right);
   };
-  std::thread right_thread;
-  if (options_.parallel_left_right) right_thread = std::thread(extract_right);
-  cur->features.left =
-      ExtractFeatures(left, options_.extractor, *detector_, *descriptor_, &stats.ms_detect, &stats.ms_describe);
-  if (options_.parallel_left_right) {
-    right_thread.join();
+  BackgroundWorker* worker = worker_.get();
+  if (worker != nullptr) worker->Start(extract_right);
+  try {
+    cur->features.left =
+        ExtractFeatures(left, options_.extractor, *detector_, *descriptor_, &stats.ms_detect, &stats.ms_describe);
+  } catch (...) {
+    if (worker != nullptr) worker->Wait();  // the right job must not outlive this frame's buffers
+    throw;
+  }
+  if (worker != nullptr) {
+    worker->Wait();
   } else {
     extract_right();
   }
@@ -97,8 +102,8 @@ FrontendOutput StereoFrontend::Process(const cv::Mat& left, const cv::Mat& right
     distance.coarse_threshold = options_.cascade_coarse_threshold;
   }
   auto stage = std::chrono::steady_clock::now();
-  cur->features.matches = MatchStereo(cur->features.left, cur->features.right, distance, options_.stereo);
-  RefineDisparities(left, right, cur->features.left, options_.stereo, &cur->features.matches);
+  cur->features.matches = MatchStereo(cur->features.left, cur->features.right, distance, options_.stereo, worker);
+  RefineDisparities(left, right, cur->features.left, options_.stereo, &cur->features.matches, worker);
   stats.ms_stereo = MsSince(stage);
   stats.stereo_matches = static_cast<int>(cur->features.matches.size());
 
@@ -108,7 +113,7 @@ FrontendOutput StereoFrontend::Process(const cv::Mat& left, const cv::Mat& right
     const StereoFeatures& p = prev_->features;
     const StereoFeatures& c = cur->features;
     for (const CircularMatch& loop : MatchCircular(p, c, rig_, left.size(), distance, options_.circular,
-                                                   predicted_cur_from_prev)) {
+                                                   predicted_cur_from_prev, worker)) {
       const StereoMatch& pm = p.matches[loop.prev];
       const StereoMatch& cm = c.matches[loop.cur];
       cur->track_ids[loop.cur] = prev_->track_ids[loop.prev];  // the track goes on even when too far to triangulate

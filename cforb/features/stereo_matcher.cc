@@ -67,15 +67,34 @@ std::optional<double> ParabolaVertex(double c_minus, double c0, double c_plus) {
   return 0.5 * (c_minus - c_plus) / curvature;
 }
 
+// Below this many items per half, a second thread costs more than it saves.
+constexpr int kMinItemsPerHalf = 64;
+
+void RefineRange(const cv::Mat& left_image, const cv::Mat& right_image, const FeatureSet& left,
+                 const StereoMatchOptions& options, StereoMatch* begin, StereoMatch* end);
+
 }  // namespace
 
 void RefineDisparities(const cv::Mat& left_image, const cv::Mat& right_image, const FeatureSet& left,
-                       const StereoMatchOptions& options, std::vector<StereoMatch>* matches) {
+                       const StereoMatchOptions& options, std::vector<StereoMatch>* matches,
+                       BackgroundWorker* worker) {
   const int h = options.subpixel_half_window;
   if (h == 0) return;
+  // Each match is refined on its own, so the halves may run on two threads.
+  SplitInTwo(worker, static_cast<int>(matches->size()), kMinItemsPerHalf, [&](int begin, int end) {
+    RefineRange(left_image, right_image, left, options, matches->data() + begin, matches->data() + end);
+  });
+}
+
+namespace {
+
+void RefineRange(const cv::Mat& left_image, const cv::Mat& right_image, const FeatureSet& left,
+                 const StereoMatchOptions& options, StereoMatch* begin, StereoMatch* end) {
+  const int h = options.subpixel_half_window;
   // Costs at d - 2 .. d + 2 so the parabola can use the neighbours of a minimum found at d +- 1.
   constexpr int kReach = 2;
-  for (StereoMatch& m : *matches) {
+  for (StereoMatch* it = begin; it != end; ++it) {
+    StereoMatch& m = *it;
     const int ul = static_cast<int>(std::lround(left.keypoints[m.left].pt.x));
     const int v = static_cast<int>(std::lround(left.keypoints[m.left].pt.y));
     const int d0 = static_cast<int>(std::lround(m.disparity));
@@ -94,6 +113,8 @@ void RefineDisparities(const cv::Mat& left_image, const cv::Mat& right_image, co
     m.disparity = static_cast<float>(refined);
   }
 }
+
+}  // namespace
 
 cv::Point2f RefineTemporalMatch(const cv::Mat& prev_image, const cv::Mat& cur_image, const cv::Point2f& prev_point,
                                 const cv::Point2f& cur_point, int h) {
@@ -171,7 +192,7 @@ void OfferBandPairsPopcnt(const FeatureSet& left, const FeatureSet& right, const
 }  // namespace
 
 std::vector<StereoMatch> MatchStereo(const FeatureSet& left, const FeatureSet& right, const DescriptorDistance& distance,
-                                     const StereoMatchOptions& options) {
+                                     const StereoMatchOptions& options, BackgroundWorker* worker) {
   options.Check();
   const int num_left = static_cast<int>(left.keypoints.size());
   const int num_right = static_cast<int>(right.keypoints.size());
@@ -185,12 +206,29 @@ std::vector<StereoMatch> MatchStereo(const FeatureSet& left, const FeatureSet& r
 
   std::vector<Best> best_of_left(num_left);
   std::vector<Best> best_of_right(num_right);
-  if (HasPopcntInstruction()) {
-    OfferBandPairsPopcnt(left, right, index, distance, options, 0, num_left, best_of_left.data(),
-                         best_of_right.data());
-  } else {
-    OfferBandPairs<SwarPopCount>(left, right, index, distance, options, 0, num_left, best_of_left.data(),
-                                 best_of_right.data());
+  std::vector<Best> upper_best_of_right;  // the upper half's right bests when it runs on the worker
+  auto offer = [&](int begin, int end) {
+    Best* right_bests = begin == 0 ? best_of_right.data() : upper_best_of_right.data();
+    if (HasPopcntInstruction()) {
+      OfferBandPairsPopcnt(left, right, index, distance, options, begin, end, best_of_left.data(), right_bests);
+    } else {
+      OfferBandPairs<SwarPopCount>(left, right, index, distance, options, begin, end, best_of_left.data(),
+                                   right_bests);
+    }
+  };
+  const bool split = worker != nullptr && num_left >= 2 * kMinItemsPerHalf;
+  if (split) upper_best_of_right.resize(num_right);
+  SplitInTwo(split ? worker : nullptr, num_left, kMinItemsPerHalf, offer);
+  if (split) {
+    // A right feature's best is the lowest (distance, left index) over both halves, as one pass would find.
+    for (int r = 0; r < num_right; ++r) {
+      const Best& upper = upper_best_of_right[r];
+      Best& lower = best_of_right[r];
+      if (upper.index >= 0 && (upper.distance < lower.distance ||
+                               (upper.distance == lower.distance && upper.index < lower.index))) {
+        lower = upper;
+      }
+    }
   }
 
   const int max_distance = static_cast<int>(options.max_distance_fraction * distance.Bits());

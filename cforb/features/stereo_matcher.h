@@ -7,6 +7,7 @@
 
 #include "cforb/features/descriptor_distance.h"
 #include "cforb/features/feature_extractor.h"
+#include "cforb/features/worker.h"
 
 namespace cforb {
 
@@ -56,13 +57,15 @@ cv::Point2f RefineTemporalMatch(const cv::Mat& prev_image, const cv::Mat& cur_im
 bool InStereoBand(const cv::Point2f& left, const cv::Point2f& right, const StereoMatchOptions& options);
 
 // Best band match of every left feature that passes the acceptance tests; equal distances go to the lower right
-// index, so the result does not depend on the search order.
+// index, so the result does not depend on the search order. With a `worker`, the upper half of the left features
+// is searched on it (same result).
 std::vector<StereoMatch> MatchStereo(const FeatureSet& left, const FeatureSet& right, const DescriptorDistance& distance,
-                                     const StereoMatchOptions& options);
+                                     const StereoMatchOptions& options, BackgroundWorker* worker = nullptr);
 
 // Replaces each match's disparity by the sub-pixel SAD minimum within +-1 px of it (kept when the minimum lies
 // on the search edge, the patch leaves an image, or the result would leave the disparity band).
 void RefineDisparities(const cv::Mat& left_image, const cv::Mat& right_image, const FeatureSet& left,
-                       const StereoMatchOptions& options, std::vector<StereoMatch>* matches);
+                       const StereoMatchOptions& options, std::vector<StereoMatch>* matches,
+                       BackgroundWorker* worker = nullptr);
 
 }  // namespace cforb
