@@ -6,6 +6,10 @@
 #include <optional>
 #include <stdexcept>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace cforb {
 namespace {
 
@@ -41,8 +45,31 @@ void StereoMatchOptions::Check() const {
 
 namespace {
 
-// Sum of absolute differences between the patch at (ua, va) in image a and at (ub, vb) in image b.
-int Sad(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int va, int ub, int vb, int h) {
+#if defined(__SSE2__)
+// The patch rows as 8-byte loads with the bytes past 2h + 1 masked off, summed by _mm_sad_epu8: the same integer
+// sum. For h <= 3 (the default sub-pixel windows) when both 8-byte rows stay inside their image rows.
+bool SadFitsEightBytes(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int ub, int h) {
+  return h <= 3 && ua - h + 8 <= image_a.cols && ub - h + 8 <= image_b.cols;
+}
+
+int SadEightBytes(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int va, int ub, int vb, int h) {
+  const __m128i mask = _mm_srli_epi64(_mm_set1_epi64x(-1), 8 * (8 - (2 * h + 1)));
+  __m128i sum = _mm_setzero_si128();
+  for (int dy = -h; dy <= h; ++dy) {
+    const __m128i a = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(image_a.ptr<uint8_t>(va + dy) + ua - h));
+    const __m128i b = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(image_b.ptr<uint8_t>(vb + dy) + ub - h));
+    sum = _mm_add_epi64(sum, _mm_sad_epu8(_mm_and_si128(a, mask), _mm_and_si128(b, mask)));
+  }
+  return _mm_cvtsi128_si32(sum);
+}
+#endif
+
+}  // namespace
+
+int PatchSad(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int va, int ub, int vb, int h) {
+#if defined(__SSE2__)
+  if (SadFitsEightBytes(image_a, image_b, ua, ub, h)) return SadEightBytes(image_a, image_b, ua, va, ub, vb, h);
+#endif
   int sum = 0;
   for (int dy = -h; dy <= h; ++dy) {
     const uint8_t* a = image_a.ptr<uint8_t>(va + dy) + ua - h;
@@ -52,8 +79,14 @@ int Sad(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int va, int ub, 
   return sum;
 }
 
+namespace {
+
+int Sad(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int va, int ub, int vb, int h) {
+  return PatchSad(image_a, image_b, ua, va, ub, vb, h);
+}
+
 int Sad(const cv::Mat& left, const cv::Mat& right, int ul, int ur, int v, int h) {
-  return Sad(left, right, ul, v, ur, v, h);
+  return PatchSad(left, right, ul, v, ur, v, h);
 }
 
 bool PatchInside(const cv::Mat& image, int u, int v, int reach) {

@@ -53,6 +53,10 @@ struct StereoFeatures {
 cv::Point2f RefineTemporalMatch(const cv::Mat& prev_image, const cv::Mat& cur_image, const cv::Point2f& prev_point,
                                 const cv::Point2f& cur_point, int h);
 
+// Sum of absolute differences between the (2h + 1)^2 patches centred at (ua, va) in image_a and (ub, vb) in
+// image_b (8-bit, both patches inside their images); the sub-pixel steps' cost.
+int PatchSad(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int va, int ub, int vb, int h);
+
 // True when (left, right) obeys both constraints.
 bool InStereoBand(const cv::Point2f& left, const cv::Point2f& right, const StereoMatchOptions& options);
 

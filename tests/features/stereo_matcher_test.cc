@@ -170,6 +170,29 @@ TEST(StereoMatcherTest, HardwareAndPortablePopCountAgree) {
   }
 }
 
+// PatchSad's 8-byte SSE2 rows (h <= 3) against the plain double loop, all over two random images including the
+// right and bottom edges, where it must fall back to the loop or stay inside the rows.
+TEST(StereoMatcherTest, PatchSadEqualsThePlainSum) {
+  cv::Mat a(40, 53, CV_8U), b(40, 53, CV_8U);
+  cv::RNG rng(3);
+  rng.fill(a, cv::RNG::UNIFORM, 0, 256);
+  rng.fill(b, cv::RNG::UNIFORM, 0, 256);
+  for (int h = 0; h <= 5; ++h) {
+    for (int v = h; v + h < a.rows; v += 3) {
+      for (int u = h; u + h < a.cols; ++u) {
+        const int ub = a.cols - 1 - u;  // the mirrored column: near the right edge when u is near the left
+        int plain = 0;
+        for (int dy = -h; dy <= h; ++dy) {
+          for (int dx = -h; dx <= h; ++dx) {
+            plain += std::abs(a.at<uint8_t>(v + dy, u + dx) - b.at<uint8_t>(v + dy, ub + dx));
+          }
+        }
+        ASSERT_EQ(PatchSad(a, b, u, v, ub, v, h), plain) << "h " << h << " u " << u << " v " << v;
+      }
+    }
+  }
+}
+
 TEST(StereoMatcherTest, CheckRejectsBadValues) {
   auto rejects = [](auto mutate) {
     StereoMatchOptions options;
