@@ -488,5 +488,27 @@ TEST(FreakRealData, DescriptorsBitIdenticalToTheReference) {
   }
 }
 
+// The AVX2 and portable paths at every pattern scale (keypoint sizes 16-124, sub-pixel positions) on a real frame.
+TEST(FreakRealData, Avx2AndPortablePathsAgreeAtEveryScale) {
+  CFORB_DATA_ROOT_OR_SKIP(root);
+  const cv::Mat image = Frame06(root, 7);
+  std::vector<cv::KeyPoint> keypoints;
+  for (int k = 0; k < 2000; ++k) {
+    const float size = 16.0f + static_cast<float>(k % 109);
+    keypoints.emplace_back(cv::Point2f(70.0f + 0.37f * static_cast<float>(k % 2900), 70.0f + 0.113f * k), size);
+  }
+  cv::Mat descriptors[2];
+  std::vector<cv::KeyPoint> kept[2] = {keypoints, keypoints};
+  for (int path = 0; path < 2; ++path) {
+    FreakOptions options;
+    options.allow_avx2 = path == 0;
+    Freak::create(options)->compute(image, kept[path], descriptors[path]);
+  }
+  ASSERT_GT(kept[0].size(), 1000u);
+  ASSERT_EQ(kept[0].size(), kept[1].size());
+  for (size_t k = 0; k < kept[0].size(); ++k) EXPECT_EQ(kept[0][k].angle, kept[1][k].angle) << k;
+  EXPECT_EQ(cv::norm(descriptors[0], descriptors[1], cv::NORM_HAMMING), 0.0);
+}
+
 }  // namespace
 }  // namespace cforb
