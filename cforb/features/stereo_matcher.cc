@@ -177,12 +177,6 @@ cv::Point2f RefineTemporalMatch(const cv::Mat& prev_image, const cv::Mat& cur_im
           static_cast<float>(vc + (by - kReach) + *oy + (prev_point.y - vp))};
 }
 
-bool InStereoBand(const cv::Point2f& left, const cv::Point2f& right, const StereoMatchOptions& options) {
-  const double disparity = left.x - right.x;
-  return std::abs(left.y - right.y) <= options.max_vertical_px && disparity >= options.min_disparity &&
-         disparity <= options.max_disparity;
-}
-
 namespace {
 
 // The right features sorted by row, for the band searches.

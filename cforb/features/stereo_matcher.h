@@ -3,6 +3,7 @@
 // vertical, |v_l - v_r| <= max_vertical_px (rectified rows), and horizontal, min <= u_l - u_r <= max disparity.
 // Only candidates inside that band are visited: the right features are sorted by row and the band's rows found
 // by binary search, so the cost is (#left x band population), not all pairs.
+#include <cmath>
 #include <vector>
 
 #include "cforb/features/descriptor_distance.h"
@@ -57,8 +58,12 @@ cv::Point2f RefineTemporalMatch(const cv::Mat& prev_image, const cv::Mat& cur_im
 // image_b (8-bit, both patches inside their images); the sub-pixel steps' cost.
 int PatchSad(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int va, int ub, int vb, int h);
 
-// True when (left, right) obeys both constraints.
-bool InStereoBand(const cv::Point2f& left, const cv::Point2f& right, const StereoMatchOptions& options);
+// True when (left, right) obeys both constraints. Inline: the band search calls it for every candidate.
+inline bool InStereoBand(const cv::Point2f& left, const cv::Point2f& right, const StereoMatchOptions& options) {
+  const double disparity = left.x - right.x;
+  return std::abs(left.y - right.y) <= options.max_vertical_px && disparity >= options.min_disparity &&
+         disparity <= options.max_disparity;
+}
 
 // Best band match of every left feature that passes the acceptance tests; equal distances go to the lower right
 // index, so the result does not depend on the search order. With a `worker`, the upper half of the left features
