@@ -3,6 +3,7 @@
 #include "cforb/features/worker.h"
 
 #include <atomic>
+#include <future>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -37,8 +38,12 @@ TEST(BackgroundWorker, WaitRethrowsAndTheWorkerStaysUsable) {
   worker.Start([&] { ran = 1; });
   worker.Wait();
   EXPECT_EQ(ran, 1);
-  worker.Start([] {});
+  // A job that cannot finish before the second Start(), so that the refusal does not depend on timing.
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  worker.Start([released] { released.wait(); });
   EXPECT_THROW(worker.Start([] {}), std::logic_error);  // the previous job was not waited for
+  release.set_value();
   worker.Wait();
 }
 
