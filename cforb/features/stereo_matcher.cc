@@ -6,6 +6,10 @@
 #include <optional>
 #include <stdexcept>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace cforb {
 namespace {
 
@@ -41,8 +45,31 @@ void StereoMatchOptions::Check() const {
 
 namespace {
 
-// Sum of absolute differences between the patch at (ua, va) in image a and at (ub, vb) in image b.
-int Sad(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int va, int ub, int vb, int h) {
+#if defined(__SSE2__)
+// The patch rows as 8-byte loads with the bytes past 2h + 1 masked off, summed by _mm_sad_epu8: the same integer
+// sum. For h <= 3 (the default sub-pixel windows) when both 8-byte rows stay inside their image rows.
+bool SadFitsEightBytes(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int ub, int h) {
+  return h <= 3 && ua - h + 8 <= image_a.cols && ub - h + 8 <= image_b.cols;
+}
+
+int SadEightBytes(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int va, int ub, int vb, int h) {
+  const __m128i mask = _mm_srli_epi64(_mm_set1_epi64x(-1), 8 * (8 - (2 * h + 1)));
+  __m128i sum = _mm_setzero_si128();
+  for (int dy = -h; dy <= h; ++dy) {
+    const __m128i a = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(image_a.ptr<uint8_t>(va + dy) + ua - h));
+    const __m128i b = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(image_b.ptr<uint8_t>(vb + dy) + ub - h));
+    sum = _mm_add_epi64(sum, _mm_sad_epu8(_mm_and_si128(a, mask), _mm_and_si128(b, mask)));
+  }
+  return _mm_cvtsi128_si32(sum);
+}
+#endif
+
+}  // namespace
+
+int PatchSad(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int va, int ub, int vb, int h) {
+#if defined(__SSE2__)
+  if (SadFitsEightBytes(image_a, image_b, ua, ub, h)) return SadEightBytes(image_a, image_b, ua, va, ub, vb, h);
+#endif
   int sum = 0;
   for (int dy = -h; dy <= h; ++dy) {
     const uint8_t* a = image_a.ptr<uint8_t>(va + dy) + ua - h;
@@ -52,8 +79,14 @@ int Sad(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int va, int ub, 
   return sum;
 }
 
+namespace {
+
+int Sad(const cv::Mat& image_a, const cv::Mat& image_b, int ua, int va, int ub, int vb, int h) {
+  return PatchSad(image_a, image_b, ua, va, ub, vb, h);
+}
+
 int Sad(const cv::Mat& left, const cv::Mat& right, int ul, int ur, int v, int h) {
-  return Sad(left, right, ul, v, ur, v, h);
+  return PatchSad(left, right, ul, v, ur, v, h);
 }
 
 bool PatchInside(const cv::Mat& image, int u, int v, int reach) {
@@ -67,15 +100,34 @@ std::optional<double> ParabolaVertex(double c_minus, double c0, double c_plus) {
   return 0.5 * (c_minus - c_plus) / curvature;
 }
 
+// Below this many items per half, a second thread costs more than it saves.
+constexpr int kMinItemsPerHalf = 64;
+
+void RefineRange(const cv::Mat& left_image, const cv::Mat& right_image, const FeatureSet& left,
+                 const StereoMatchOptions& options, StereoMatch* begin, StereoMatch* end);
+
 }  // namespace
 
 void RefineDisparities(const cv::Mat& left_image, const cv::Mat& right_image, const FeatureSet& left,
-                       const StereoMatchOptions& options, std::vector<StereoMatch>* matches) {
+                       const StereoMatchOptions& options, std::vector<StereoMatch>* matches,
+                       BackgroundWorker* worker) {
   const int h = options.subpixel_half_window;
   if (h == 0) return;
+  // Each match is refined on its own, so the halves may run on two threads.
+  SplitInTwo(worker, static_cast<int>(matches->size()), kMinItemsPerHalf, [&](int begin, int end) {
+    RefineRange(left_image, right_image, left, options, matches->data() + begin, matches->data() + end);
+  });
+}
+
+namespace {
+
+void RefineRange(const cv::Mat& left_image, const cv::Mat& right_image, const FeatureSet& left,
+                 const StereoMatchOptions& options, StereoMatch* begin, StereoMatch* end) {
+  const int h = options.subpixel_half_window;
   // Costs at d - 2 .. d + 2 so the parabola can use the neighbours of a minimum found at d +- 1.
   constexpr int kReach = 2;
-  for (StereoMatch& m : *matches) {
+  for (StereoMatch* it = begin; it != end; ++it) {
+    StereoMatch& m = *it;
     const int ul = static_cast<int>(std::lround(left.keypoints[m.left].pt.x));
     const int v = static_cast<int>(std::lround(left.keypoints[m.left].pt.y));
     const int d0 = static_cast<int>(std::lround(m.disparity));
@@ -94,6 +146,8 @@ void RefineDisparities(const cv::Mat& left_image, const cv::Mat& right_image, co
     m.disparity = static_cast<float>(refined);
   }
 }
+
+}  // namespace
 
 cv::Point2f RefineTemporalMatch(const cv::Mat& prev_image, const cv::Mat& cur_image, const cv::Point2f& prev_point,
                                 const cv::Point2f& cur_point, int h) {
@@ -123,40 +177,84 @@ cv::Point2f RefineTemporalMatch(const cv::Mat& prev_image, const cv::Mat& cur_im
           static_cast<float>(vc + (by - kReach) + *oy + (prev_point.y - vp))};
 }
 
-bool InStereoBand(const cv::Point2f& left, const cv::Point2f& right, const StereoMatchOptions& options) {
-  const double disparity = left.x - right.x;
-  return std::abs(left.y - right.y) <= options.max_vertical_px && disparity >= options.min_disparity &&
-         disparity <= options.max_disparity;
-}
+namespace {
 
-std::vector<StereoMatch> MatchStereo(const FeatureSet& left, const FeatureSet& right, const DescriptorDistance& distance,
-                                     const StereoMatchOptions& options) {
-  options.Check();
-  const int num_left = static_cast<int>(left.keypoints.size());
-  const int num_right = static_cast<int>(right.keypoints.size());
-  std::vector<int> right_by_row(num_right);
-  std::iota(right_by_row.begin(), right_by_row.end(), 0);
-  std::stable_sort(right_by_row.begin(), right_by_row.end(),
-                   [&](int a, int b) { return right.keypoints[a].pt.y < right.keypoints[b].pt.y; });
-  std::vector<float> rows(num_right);
-  for (int k = 0; k < num_right; ++k) rows[k] = right.keypoints[right_by_row[k]].pt.y;
+// The right features sorted by row, for the band searches.
+struct RowIndex {
+  std::vector<int> right_by_row;
+  std::vector<float> rows;
+};
 
-  // Every in-band pair is visited once, so the right side's best (for the mutual check) comes for free.
-  std::vector<Best> best_of_left(num_left);
-  std::vector<Best> best_of_right(num_right);
-  for (int l = 0; l < num_left; ++l) {
+// Offers every in-band pair of the left features [begin, end) to both sides' bests. Every pair is visited once,
+// so the right side's best (for the mutual check) comes for free.
+template <typename Pop>
+CFORB_ALWAYS_INLINE void OfferBandPairs(const FeatureSet& left, const FeatureSet& right, const RowIndex& index,
+                                        const DescriptorDistance& distance, const StereoMatchOptions& options,
+                                        int begin, int end, Best* best_of_left, Best* best_of_right) {
+  const int num_right = static_cast<int>(index.rows.size());
+  // The row range is widened by a hair; InStereoBand() then decides exactly, as a brute-force search would.
+  const double slack = options.max_vertical_px + 1e-3;
+  for (int l = begin; l < end; ++l) {
     const cv::Point2f& pl = left.keypoints[l].pt;
     const uint8_t* dl = left.descriptors.ptr<uint8_t>(l);
-    // The row range is widened by a hair; InStereoBand() then decides exactly, as a brute-force search would.
-    const double slack = options.max_vertical_px + 1e-3;
-    auto it = std::lower_bound(rows.begin(), rows.end(), static_cast<float>(pl.y - slack));
-    for (int k = static_cast<int>(it - rows.begin()); k < num_right && rows[k] <= pl.y + slack; ++k) {
-      const int r = right_by_row[k];
+    auto it = std::lower_bound(index.rows.begin(), index.rows.end(), static_cast<float>(pl.y - slack));
+    for (int k = static_cast<int>(it - index.rows.begin()); k < num_right && index.rows[k] <= pl.y + slack; ++k) {
+      const int r = index.right_by_row[k];
       if (!InStereoBand(pl, right.keypoints[r].pt, options)) continue;
-      const int d = distance(dl, right.descriptors.ptr<uint8_t>(r));
+      const int d = distance.With<Pop>(dl, right.descriptors.ptr<uint8_t>(r));
       if (d == kNoMatch) continue;
       best_of_left[l].Offer(r, d);
       best_of_right[r].Offer(l, d);
+    }
+  }
+}
+
+// The same with the POPCNT instruction (call only when HasPopcntInstruction()).
+void OfferBandPairsPopcnt(const FeatureSet& left, const FeatureSet& right, const RowIndex& index,
+                          const DescriptorDistance& distance, const StereoMatchOptions& options, int begin, int end,
+                          Best* best_of_left, Best* best_of_right) {
+  OfferBandPairs<HardwarePopCount>(left, right, index, distance, options, begin, end, best_of_left, best_of_right);
+}
+
+}  // namespace
+
+std::vector<StereoMatch> MatchStereo(const FeatureSet& left, const FeatureSet& right, const DescriptorDistance& distance,
+                                     const StereoMatchOptions& options, BackgroundWorker* worker) {
+  options.Check();
+  const int num_left = static_cast<int>(left.keypoints.size());
+  const int num_right = static_cast<int>(right.keypoints.size());
+  RowIndex index;
+  index.right_by_row.resize(num_right);
+  std::iota(index.right_by_row.begin(), index.right_by_row.end(), 0);
+  std::stable_sort(index.right_by_row.begin(), index.right_by_row.end(),
+                   [&](int a, int b) { return right.keypoints[a].pt.y < right.keypoints[b].pt.y; });
+  index.rows.resize(num_right);
+  for (int k = 0; k < num_right; ++k) index.rows[k] = right.keypoints[index.right_by_row[k]].pt.y;
+
+  std::vector<Best> best_of_left(num_left);
+  std::vector<Best> best_of_right(num_right);
+  std::vector<Best> upper_best_of_right;  // the upper half's right bests when it runs on the worker
+  auto offer = [&](int begin, int end) {
+    Best* right_bests = begin == 0 ? best_of_right.data() : upper_best_of_right.data();
+    if (HasPopcntInstruction()) {
+      OfferBandPairsPopcnt(left, right, index, distance, options, begin, end, best_of_left.data(), right_bests);
+    } else {
+      OfferBandPairs<SwarPopCount>(left, right, index, distance, options, begin, end, best_of_left.data(),
+                                   right_bests);
+    }
+  };
+  const bool split = worker != nullptr && num_left >= 2 * kMinItemsPerHalf;
+  if (split) upper_best_of_right.resize(num_right);
+  SplitInTwo(split ? worker : nullptr, num_left, kMinItemsPerHalf, offer);
+  if (split) {
+    // A right feature's best is the lowest (distance, left index) over both halves, as one pass would find.
+    for (int r = 0; r < num_right; ++r) {
+      const Best& upper = upper_best_of_right[r];
+      Best& lower = best_of_right[r];
+      if (upper.index >= 0 && (upper.distance < lower.distance ||
+                               (upper.distance == lower.distance && upper.index < lower.index))) {
+        lower = upper;
+      }
     }
   }
 
