@@ -102,7 +102,7 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
       // The cost refuses points behind the camera; such an observation is a mismatch anyway.
       if (!((frames[ref.frame].world_from_cam.inverse() * point_in_world).z() > 0.0)) continue;
       if (!o.left.allFinite() || !o.right.allFinite()) continue;
-      problem.AddResidualBlock(StereoReprojectionCost::Create(rig, o.left, o.right), &huber,
+      problem.AddResidualBlock(StereoReprojectionAnalyticCost::Create(rig, o.left, o.right), &huber,
                                cam_from_world[ref.frame].data(), point);
       ++residuals_per_frame[ref.frame];
       ++added;

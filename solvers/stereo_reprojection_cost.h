@@ -6,6 +6,7 @@
 #include <ceres/manifold.h>
 #include <ceres/problem.h>
 #include <ceres/product_manifold.h>
+#include <ceres/sized_cost_function.h>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -50,6 +51,82 @@ class StereoReprojectionCost {
   }
 
  private:
+  StereoRig rig_;
+  Eigen::Vector2d left_;
+  Eigen::Vector2d right_;
+};
+
+// The same residual as StereoReprojectionCost<4, 7, 3> with hand-written Jacobians, for SlidingWindowBA, which
+// evaluates thousands of these per iteration (autodiff with 10-wide jets was about a seventh of a window's
+// instructions). It differentiates exactly the formula Eigen's quaternion * vector evaluates,
+//   p_cam = p + 2 w (u x p) + 2 u x (u x p) + t,   q = (u, w),
+// which is what autodiff differentiates too, so the Jacobians agree with it to rounding for any quaternion, unit
+// or not (stereo_reprojection_cost_test checks 1e-9).
+class StereoReprojectionAnalyticCost : public ceres::SizedCostFunction<4, 7, 3> {
+ public:
+  StereoReprojectionAnalyticCost(const StereoRig& rig, const Eigen::Vector2d& left, const Eigen::Vector2d& right)
+      : rig_(rig), left_(left), right_(right) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const double* q = parameters[0];
+    const Eigen::Vector3d u(q[0], q[1], q[2]);
+    const double w = q[3];
+    const Eigen::Vector3d t(q[4], q[5], q[6]);
+    const Eigen::Vector3d p(parameters[1][0], parameters[1][1], parameters[1][2]);
+    const Eigen::Vector3d c = u.cross(p);
+    const Eigen::Vector3d uc = u.cross(c);
+    const Eigen::Vector3d x = p + 2.0 * (w * c + uc) + t;  // the point in the camera
+    if (!(x.z() > 0.0)) return false;
+    const double inv_z = 1.0 / x.z();
+    const double fz = rig_.f * inv_z;
+    residuals[0] = fz * x.x() + rig_.cu - left_.x();
+    residuals[1] = fz * x.y() + rig_.cv - left_.y();
+    residuals[2] = fz * (x.x() - rig_.baseline) + rig_.cu - right_.x();
+    residuals[3] = fz * x.y() + rig_.cv - right_.y();
+    if (jacobians == nullptr) return true;
+    // d(residual)/d(x): rows u_l, v, u_r (v_r = v_l).
+    Eigen::Matrix<double, 3, 3> d_proj;
+    d_proj << fz, 0.0, -fz * x.x() * inv_z,  //
+        0.0, fz, -fz * x.y() * inv_z,        //
+        fz, 0.0, -fz * (x.x() - rig_.baseline) * inv_z;
+    if (jacobians[0] != nullptr) {
+      // d x / d u = 2 w d(u x p)/du + 2 d(u x c)/du = -2 w [p]x - 2 [c]x - 2 [u]x [p]x;  d x / d w = 2 c;  d x / dt = I.
+      Eigen::Matrix<double, 3, 7> d_pose;
+      d_pose.leftCols<3>() = -2.0 * (w * Skew(p) + Skew(c) + Skew(u) * Skew(p));
+      d_pose.col(3) = 2.0 * c;
+      d_pose.rightCols<3>().setIdentity();
+      WriteRows<7>(d_proj * d_pose, jacobians[0]);
+    }
+    if (jacobians[1] != nullptr) {
+      // d x / d p = I + 2 w [u]x + 2 [u]x [u]x (the rotation matrix when q is a unit quaternion).
+      const Eigen::Matrix3d su = Skew(u);
+      const Eigen::Matrix3d d_point = Eigen::Matrix3d::Identity() + 2.0 * (w * su + su * su);
+      WriteRows<3>(d_proj * d_point, jacobians[1]);
+    }
+    return true;
+  }
+
+  static ceres::CostFunction* Create(const StereoRig& rig, const Eigen::Vector2d& left, const Eigen::Vector2d& right) {
+    return new StereoReprojectionAnalyticCost(rig, left, right);
+  }
+
+ private:
+  // Row-major 4 x kCols: the rows u_l, v, u_r, and v again (v_r = v_l).
+  template <int kCols>
+  static void WriteRows(const Eigen::Matrix<double, 3, kCols>& rows, double* out) {
+    for (int j = 0; j < kCols; ++j) {
+      out[j] = rows(0, j);
+      out[kCols + j] = rows(1, j);
+      out[2 * kCols + j] = rows(2, j);
+      out[3 * kCols + j] = rows(1, j);
+    }
+  }
+  static Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+    Eigen::Matrix3d s;
+    s << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+    return s;
+  }
+
   StereoRig rig_;
   Eigen::Vector2d left_;
   Eigen::Vector2d right_;
