@@ -40,6 +40,7 @@ void SlidingWindowOptions::Check() const {
   Require(window_size >= 2, "window_size must be >= 2");
   Require(huber_delta_px > 0.0, "huber_delta_px must be > 0");
   Require(max_iterations >= 1, "max_iterations must be >= 1");
+  Require(warm_max_iterations >= 1, "warm_max_iterations must be >= 1");
   Require(min_track_frames >= 2, "min_track_frames must be >= 2");
   Require(min_disparity_px > 0.0, "min_disparity_px must be > 0");
   Require(function_tolerance > 0.0 && function_tolerance < 1.0, "function_tolerance must be in (0, 1)");
@@ -47,7 +48,8 @@ void SlidingWindowOptions::Check() const {
 
 SlidingWindowBA::SlidingWindowBA(const SlidingWindowOptions& options) : options_(options) { options_.Check(); }
 
-SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vector<WindowFrame>& frames) const {
+SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vector<WindowFrame>& frames,
+                                            const std::unordered_map<int64_t, Eigen::Vector3d>* initial_points) const {
   const auto start = std::chrono::steady_clock::now();
   CheckRig(rig);
   SlidingWindowResult result;
@@ -84,7 +86,16 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
     if (static_cast<int>(refs.size()) < options_.min_track_frames) continue;
     Eigen::Vector3d point_in_world;
     bool initialised = false;
+    bool warm = false;
+    if (initial_points != nullptr) {
+      const auto it = initial_points->find(track_id);
+      if (it != initial_points->end() && it->second.allFinite()) {
+        point_in_world = it->second;
+        initialised = warm = true;
+      }
+    }
     for (const ObservationRef& ref : refs) {
+      if (initialised) break;
       const WindowObservation& o = frames[ref.frame].observations[ref.index];
       Eigen::Vector3d point_in_cam;
       if (o.left.x() - o.right.x() >= options_.min_disparity_px &&
@@ -111,6 +122,7 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
       points.erase(track_id);
     } else {
       result.num_residuals += added;
+      result.num_warm_points += warm;
     }
   }
   result.num_points = static_cast<int>(points.size());
@@ -133,7 +145,8 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
     solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
   }
   solver_options.num_threads = 1;
-  solver_options.max_num_iterations = options_.max_iterations;
+  solver_options.max_num_iterations =
+      2 * result.num_warm_points >= result.num_points ? options_.warm_max_iterations : options_.max_iterations;
   solver_options.function_tolerance = options_.function_tolerance;
   solver_options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;

@@ -43,6 +43,14 @@ struct SlidingWindowOptions {
   // Ceres' relative cost-change stop. 1e-4 instead of Ceres' 1e-6: on the benchmark's K = 5 window it stops
   // after 5 instead of 7 iterations at a final cost 3e-5 (relative) higher: the per-frame budget matters more.
   double function_tolerance = 1e-4;
+  // For the caller (StereoOdometry): pass the previous Refine()'s point_in_world as the next call's initial points,
+  // so that only the newest pose and the new tracks start away from their optimum...
+  bool warm_start = true;
+  // ...and then one iteration suffices: used instead of max_iterations when at least half of the window's points
+  // start from `initial_points`. With it the window's instructions per call halve and on every shared KITTI clip
+  // t_err moved by at most 0.04 points against the cold 3-iteration window, r_err by at most 0.0011 deg/m, the
+  // synthetic street improved (0.127 -> 0.109 %, docs/results.md, "Speed, issue 15: the window").
+  int warm_max_iterations = 1;
 
   void Check() const;  // throws std::invalid_argument
 };
@@ -53,6 +61,7 @@ struct SlidingWindowResult {
   std::vector<Eigen::Isometry3d> world_from_cam;                // refined, oldest first; the input poses on failure
   std::unordered_map<int64_t, Eigen::Vector3d> point_in_world;  // by track id
   int num_points = 0;
+  int num_warm_points = 0;  // of num_points, how many started from `initial_points` instead of a triangulation
   int num_residuals = 0;
   double initial_cost = 0.0;  // Ceres' 0.5 * sum of Huber-robustified squared residuals
   double final_cost = 0.0;
@@ -62,8 +71,11 @@ struct SlidingWindowResult {
 class SlidingWindowBA {
  public:
   explicit SlidingWindowBA(const SlidingWindowOptions& options = SlidingWindowOptions());
-  // `frames` oldest first; their poses are the initial estimates and the first one stays fixed.
-  SlidingWindowResult Refine(const StereoRig& rig, const std::vector<WindowFrame>& frames) const;
+  // `frames` oldest first; their poses are the initial estimates and the first one stays fixed. A track found in
+  // `initial_points` (world frame, by track id, e.g. the previous call's point_in_world) starts there; the others
+  // are triangulated from their first observation with enough disparity.
+  SlidingWindowResult Refine(const StereoRig& rig, const std::vector<WindowFrame>& frames,
+                             const std::unordered_map<int64_t, Eigen::Vector3d>* initial_points = nullptr) const;
 
   const SlidingWindowOptions& options() const { return options_; }
 

@@ -87,7 +87,7 @@ void StereoOdometry::Reset() {
   world_from_anchor_ = Eigen::Isometry3d::Identity();
   steps_since_anchor_ = 0;
   velocity_cur_from_prev_.reset();
-  window_.clear();
+  ClearWindow();
   offset_filter_.Reset();
 }
 
@@ -154,7 +154,7 @@ TrackResult StereoOdometry::Track(const cv::Mat& left, const cv::Mat& right, dou
     world_from_anchor_ = world_from_last_;
     has_anchor_ = true;
     steps_since_anchor_ = 0;
-    window_.clear();
+    ClearWindow();
     ++frame_;
     out.stats.ms.total = MsSince(start);
     return out;
@@ -192,7 +192,7 @@ TrackResult StereoOdometry::Track(const cv::Mat& left, const cv::Mat& right, dou
     out.stats.lost = true;
     out.stats.lost_reason = lost_reason;
     world_from_cur = Normalized(world_from_last_ * PredictedMotion(1).inverse());
-    window_.clear();  // the window's tracks break at a lost frame; it restarts from the next measured pair
+    ClearWindow();  // the window's tracks break at a lost frame; it restarts from the next measured pair
   }
 
   if (window_ba_ && !out.stats.lost) {
@@ -210,7 +210,7 @@ TrackResult StereoOdometry::Track(const cv::Mat& left, const cv::Mat& right, dou
     world_from_cur = world_from_last_;
     out.stats.lost = true;
     out.stats.lost_reason = "non-finite pose";
-    window_.clear();
+    ClearWindow();
   }
   out.cur_from_prev = Normalized(world_from_cur.inverse() * world_from_last_);
   // Only a measured one-frame motion updates the velocity; across a gap the old velocity is the better guess.
@@ -253,7 +253,8 @@ std::optional<Eigen::Isometry3d> StereoOdometry::RefineWindow(const Corresponden
   while (static_cast<int>(window_.size()) > options_.window_size) window_.pop_front();
 
   const std::vector<WindowFrame> frames(window_.begin(), window_.end());
-  const SlidingWindowResult result = window_ba_->Refine(rig_, frames);
+  const SlidingWindowResult result =
+      window_ba_->Refine(rig_, frames, options_.window.warm_start ? &window_points_ : nullptr);
   if (!result.success || result.world_from_cam.size() != frames.size()) return std::nullopt;
   for (const Eigen::Isometry3d& pose : result.world_from_cam) {
     if (!IsFinite(pose)) return std::nullopt;
@@ -267,6 +268,8 @@ std::optional<Eigen::Isometry3d> StereoOdometry::RefineWindow(const Corresponden
   }
   // The refined poses become the window's linearisation points for the next frame.
   for (size_t i = 0; i < window_.size(); ++i) window_[i].world_from_cam = Normalized(result.world_from_cam[i]);
+  // ...and its points those of the next window (tracks that left the window drop out with this assignment).
+  if (options_.window.warm_start) window_points_ = result.point_in_world;
   return window_.back().world_from_cam;
 }
 

@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_map>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -107,6 +108,10 @@ class StereoOdometry {
   std::optional<Eigen::Isometry3d> RefineWindow(const Correspondences& correspondences,
                                                 const std::vector<bool>& inliers,
                                                 const Eigen::Isometry3d& world_from_cur, int steps);
+  void ClearWindow() {
+    window_.clear();
+    window_points_.clear();
+  }
 
   StereoOdometryOptions options_;
   StereoRig rig_;
@@ -125,6 +130,8 @@ class StereoOdometry {
   int steps_since_anchor_ = 0;
   std::optional<Eigen::Isometry3d> velocity_cur_from_prev_;  // last measured one-frame motion
   std::deque<WindowFrame> window_;
+  // The last accepted window's refined points (world frame, by track id): the next window's initial points.
+  std::unordered_map<int64_t, Eigen::Vector3d> window_points_;
   DisparityOffsetFilter offset_filter_;
 };
 

@@ -317,6 +317,7 @@ void BindWindow(py::module_& m) {
                   return out;
                 }, "{track_id: (x, y, z)}")
       .ReadOnly("num_points", &R::num_points, "").ReadOnly("num_residuals", &R::num_residuals, "")
+      .ReadOnly("num_warm_points", &R::num_warm_points, "of num_points, started from initial points")
       .ReadOnly("initial_cost", &R::initial_cost, "").ReadOnly("final_cost", &R::final_cost, "")
       .ReadOnly("ms", &R::ms, "")
       .Finish();

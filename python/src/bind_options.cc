@@ -159,6 +159,8 @@ void BindSolverOptions(py::module_& m) {
       .Field("use_sparse_schur", &WO::use_sparse_schur, "SPARSE_SCHUR instead of DENSE_SCHUR")
       .Field("min_disparity_px", &WO::min_disparity_px, "triangulate from the first observation above this")
       .Field("function_tolerance", &WO::function_tolerance, "Ceres relative cost-change stop")
+      .Field("warm_start", &WO::warm_start, "StereoOdometry passes the last window's points to the next")
+      .Field("warm_max_iterations", &WO::warm_max_iterations, "Ceres iterations when most points start warm")
       .KeywordInit().Finish().def("check", &WO::Check, "Raises ValueError naming a bad field.");
   using DO = DisparityOffsetOptions;
   StructBinder<DO>(m, "DisparityOffsetOptions", "Self-calibration of the rig's disparity offset (docs/bias.md).")
