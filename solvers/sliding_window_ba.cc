@@ -4,6 +4,8 @@
 
 #include <array>
 #include <chrono>
+#include <deque>
+#include <memory>
 #include <stdexcept>
 #include <utility>
 
@@ -81,7 +83,15 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
 
   ceres::HuberLoss huber(options_.huber_delta_px);
   PoseManifold pose_manifold;
-  ceres::Problem problem(BorrowedLossAndManifold());
+  // The costs live here (a deque never moves its elements), not one heap object each owned by the problem; the
+  // blocks are built correctly by construction, so Ceres' per-block checks of AddResidualBlock are skipped.
+  std::deque<StereoReprojectionAnalyticCost> costs;
+  ceres::Problem::Options problem_options = BorrowedLossAndManifold();
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.disable_all_safety_checks = true;
+  ceres::Problem problem(problem_options);
+  // Points eliminated first, poses in the reduced camera system: given, so Ceres need not search for the order.
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (const auto& [track_id, refs] : tracks) {
     if (static_cast<int>(refs.size()) < options_.min_track_frames) continue;
     Eigen::Vector3d point_in_world;
@@ -113,14 +123,15 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
       // The cost refuses points behind the camera; such an observation is a mismatch anyway.
       if (!((frames[ref.frame].world_from_cam.inverse() * point_in_world).z() > 0.0)) continue;
       if (!o.left.allFinite() || !o.right.allFinite()) continue;
-      problem.AddResidualBlock(StereoReprojectionAnalyticCost::Create(rig, o.left, o.right), &huber,
-                               cam_from_world[ref.frame].data(), point);
+      costs.emplace_back(rig, o.left, o.right);
+      problem.AddResidualBlock(&costs.back(), &huber, cam_from_world[ref.frame].data(), point);
       ++residuals_per_frame[ref.frame];
       ++added;
     }
     if (added == 0) {
       points.erase(track_id);
     } else {
+      ordering->AddElementToGroup(point, 0);
       result.num_residuals += added;
       result.num_warm_points += warm;
     }
@@ -133,6 +144,7 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
   for (size_t f = 0; f < frames.size(); ++f) {
     if (!problem.HasParameterBlock(cam_from_world[f].data())) continue;
     problem.SetManifold(cam_from_world[f].data(), &pose_manifold);
+    ordering->AddElementToGroup(cam_from_world[f].data(), 1);
     // The oldest pose is the gauge; a frame seeing fewer than 3 points has an unconstrained pose: keep it.
     if (f == 0 || residuals_per_frame[f] < 3) problem.SetParameterBlockConstant(cam_from_world[f].data());
   }
@@ -144,6 +156,7 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
     solver_options.linear_solver_type = ceres::ITERATIVE_SCHUR;
     solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
   }
+  solver_options.linear_solver_ordering = ordering;
   solver_options.num_threads = 1;
   solver_options.max_num_iterations =
       2 * result.num_warm_points >= result.num_points ? options_.warm_max_iterations : options_.max_iterations;
