@@ -1,8 +1,11 @@
 // Speed of the pose solvers on synthetic KITTI-like problems (tests/solvers/synthetic_stereo.h): each
-// frame-to-frame solver at 100 / 300 / 1000 correspondences with 30 % mismatches, and the window BA with K = 5.
+// frame-to-frame solver at 100 / 300 / 1000 correspondences with 30 % mismatches, and the window BA with K = 5
+// (cold, and warm-started as StereoOdometry runs it).
 // Links cforb_solvers only (no OpenCV).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <unordered_map>
 #include <vector>
 
 #include "solvers/ceres_ransac.h"
@@ -96,6 +99,47 @@ void BM_SlidingWindowBA(benchmark::State& state) {
   state.counters["points"] = benchmark::Counter(points, benchmark::Counter::kAvgIterations);
 }
 
+// As StereoOdometry runs it (issue 15): each window starts from the previous window's refined points
+// (SlidingWindowOptions.warm_start) and the poses the previous refinement left, the newest pose perturbed as a
+// frame-to-frame estimate would be; one iteration (warm_max_iterations). The initial points of every window are
+// computed once, outside the timed loop, by running the chain of windows.
+void BM_SlidingWindowBAWarm(benchmark::State& state) {
+  const int window = static_cast<int>(state.range(0));
+  const testing::SyntheticSequence sequence = testing::MakeSyntheticSequence(40, 1100, 0.5, 5);
+  SlidingWindowOptions options;
+  options.window_size = window;
+  const SlidingWindowBA ba(options);
+  std::vector<Eigen::Isometry3d> poses = sequence.world_from_cam;
+  std::vector<std::vector<WindowFrame>> windows;
+  std::vector<std::unordered_map<int64_t, Eigen::Vector3d>> initial_points;
+  std::unordered_map<int64_t, Eigen::Vector3d> points;
+  for (int last = 1; last < 40; ++last) {
+    const int first = std::max(0, last - window + 1);
+    poses[last] = poses[last - 1] * sequence.world_from_cam[last - 1].inverse() * sequence.world_from_cam[last] *
+                  Eigen::Translation3d(0.01, -0.01, 0.02);
+    std::vector<WindowFrame> frames;
+    for (int k = first; k <= last; ++k) frames.push_back({poses[k], sequence.observations[k]});
+    const SlidingWindowResult result = ba.Refine(sequence.rig, frames, &points);
+    if (last >= window) {  // full windows after the first one only
+      windows.push_back(frames);
+      initial_points.push_back(points);
+    }
+    for (int k = first; k <= last; ++k) poses[k] = result.world_from_cam[k - first];
+    points = result.point_in_world;
+  }
+  size_t k = 0;
+  double residuals = 0.0, warm = 0.0;
+  for (auto _ : state) {
+    const size_t i = k++ % windows.size();
+    const SlidingWindowResult result = ba.Refine(sequence.rig, windows[i], &initial_points[i]);
+    residuals += result.num_residuals;
+    warm += static_cast<double>(result.num_warm_points) / std::max(1, result.num_points);
+    benchmark::DoNotOptimize(result);
+  }
+  state.counters["residuals"] = benchmark::Counter(residuals, benchmark::Counter::kAvgIterations);
+  state.counters["warm_share"] = benchmark::Counter(warm, benchmark::Counter::kAvgIterations);
+}
+
 // The per-frame self-calibration of the disparity offset (solvers/disparity_offset.h) on the solver's inliers,
 // started from the true pose as it is from the solver's.
 void BM_DisparityOffset(benchmark::State& state) {
@@ -129,6 +173,7 @@ BENCHMARK(BM_SlidingWindowBA)
     ->Args({20, 1})
     ->Args({20, 2})
     ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SlidingWindowBAWarm)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_DisparityOffset)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);
 
 }  // namespace

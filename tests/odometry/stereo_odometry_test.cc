@@ -128,7 +128,8 @@ TEST(StereoOdometryKitti, GaussNewtonFrameToFrameAccuracy) {
 }
 
 TEST(StereoOdometryKitti, CeresWindowAccuracy) {
-  // Measured 0.719 % / 0.0178 deg/m.
+  // Measured 0.711 % / 0.0179 deg/m with the warm-started one-iteration window (issue 15; 0.719 % / 0.0178 with the
+  // cold 10-iteration window, 0.717 % / 0.0179 with 3).
   ExpectAccuracy("ceres+window5", Options(SolverKind::kCeres, 5), 0.82, 0.021);
 }
 
