@@ -77,8 +77,12 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
 
   std::vector<std::array<double, 7>> cam_from_world;
   for (const WindowFrame& frame : frames) cam_from_world.push_back(PoseToParameters(frame.world_from_cam.inverse()));
-  std::unordered_map<int64_t, Eigen::Vector3d> points;
+  // The points in one array, reserved so that it never moves, in the (deterministic) order of `tracks`: the Schur
+  // ordering below sorts each group by address, so the addresses must follow that order for runs to repeat.
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int64_t> point_track_ids;
   points.reserve(tracks.size());
+  point_track_ids.reserve(tracks.size());
   std::vector<int> residuals_per_frame(frames.size(), 0);
 
   ceres::HuberLoss huber(options_.huber_delta_px);
@@ -116,7 +120,8 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
       }
     }
     if (!initialised) continue;
-    double* point = points.emplace(track_id, point_in_world).first->second.data();
+    points.push_back(point_in_world);
+    double* point = points.back().data();
     int added = 0;
     for (const ObservationRef& ref : refs) {
       const WindowObservation& o = frames[ref.frame].observations[ref.index];
@@ -129,8 +134,9 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
       ++added;
     }
     if (added == 0) {
-      points.erase(track_id);
+      points.pop_back();  // no residual block refers to it
     } else {
+      point_track_ids.push_back(track_id);
       ordering->AddElementToGroup(point, 0);
       result.num_residuals += added;
       result.num_warm_points += warm;
@@ -174,8 +180,9 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
     if (!IsFinite(pose)) return fail("the refined window has a non-finite pose");
   }
   result.world_from_cam = std::move(refined);
-  for (const auto& [track_id, point] : points) {
-    if (point.allFinite()) result.point_in_world.emplace(track_id, point);
+  result.point_in_world.reserve(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (points[i].allFinite()) result.point_in_world.emplace(point_track_ids[i], points[i]);
   }
   result.success = true;
   result.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
