@@ -164,6 +164,9 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
   }
   solver_options.linear_solver_ordering = ordering;
   solver_options.num_threads = 1;
+  // Levenberg-Marquardt's diag(J'J) damping makes the steps invariant to column scaling, so Ceres' Jacobi scaling
+  // only costs (two passes over the Jacobian per evaluation): KITTI 06 poses without it differ by 5e-14 m.
+  solver_options.jacobi_scaling = false;
   solver_options.max_num_iterations =
       2 * result.num_warm_points >= result.num_points ? options_.warm_max_iterations : options_.max_iterations;
   solver_options.function_tolerance = options_.function_tolerance;
