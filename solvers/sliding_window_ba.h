@@ -1,7 +1,8 @@
 #pragma once
 // Optional refinement behind the frame-to-frame solvers: bundle adjustment over the last K frames with the
-// points of the tracks they share. Stereo reprojection residuals (StereoReprojectionCost) with Huber, the oldest
-// pose fixed for the gauge (stereo fixes the scale), Schur elimination of the points, bounded iterations.
+// points of the tracks they share. Stereo reprojection residuals (StereoReprojectionAnalyticCost) with Huber, the
+// oldest pose fixed for the gauge (stereo fixes the scale), Schur elimination of the points, bounded iterations;
+// points warm-started from the previous window's when the caller passes them.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>

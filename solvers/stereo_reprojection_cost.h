@@ -1,7 +1,7 @@
 #pragma once
-// The stereo reprojection cost shared by CeresRansac (pose = cur_from_prev, point = point_in_prev, constant unless
-// refine_points) and SlidingWindowBA (pose = cam_from_world, point = point_in_world): 4 residuals
-// (u_l, v_l, u_r, v_r) in pixels, predicted minus observed.
+// The stereo reprojection cost of CeresRansac (pose = cur_from_prev, point = point_in_prev, constant unless
+// refine_points), autodiff, and its analytic twin for SlidingWindowBA (pose = cam_from_world, point =
+// point_in_world): 4 residuals (u_l, v_l, u_r, v_r) in pixels, predicted minus observed.
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/manifold.h>
 #include <ceres/problem.h>

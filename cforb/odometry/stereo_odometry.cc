@@ -253,7 +253,7 @@ std::optional<Eigen::Isometry3d> StereoOdometry::RefineWindow(const Corresponden
   while (static_cast<int>(window_.size()) > options_.window_size) window_.pop_front();
 
   const std::vector<WindowFrame> frames(window_.begin(), window_.end());
-  const SlidingWindowResult result =
+  SlidingWindowResult result =
       window_ba_->Refine(rig_, frames, options_.window.warm_start ? &window_points_ : nullptr);
   if (!result.success || result.world_from_cam.size() != frames.size()) return std::nullopt;
   for (const Eigen::Isometry3d& pose : result.world_from_cam) {
@@ -269,7 +269,7 @@ std::optional<Eigen::Isometry3d> StereoOdometry::RefineWindow(const Corresponden
   // The refined poses become the window's linearisation points for the next frame.
   for (size_t i = 0; i < window_.size(); ++i) window_[i].world_from_cam = Normalized(result.world_from_cam[i]);
   // ...and its points those of the next window (tracks that left the window drop out with this assignment).
-  if (options_.window.warm_start) window_points_ = result.point_in_world;
+  if (options_.window.warm_start) window_points_ = std::move(result.point_in_world);
   return window_.back().world_from_cam;
 }
 
