@@ -4,6 +4,8 @@
 
 #include <array>
 #include <chrono>
+#include <deque>
+#include <memory>
 #include <stdexcept>
 #include <utility>
 
@@ -40,6 +42,7 @@ void SlidingWindowOptions::Check() const {
   Require(window_size >= 2, "window_size must be >= 2");
   Require(huber_delta_px > 0.0, "huber_delta_px must be > 0");
   Require(max_iterations >= 1, "max_iterations must be >= 1");
+  Require(warm_max_iterations >= 1, "warm_max_iterations must be >= 1");
   Require(min_track_frames >= 2, "min_track_frames must be >= 2");
   Require(min_disparity_px > 0.0, "min_disparity_px must be > 0");
   Require(function_tolerance > 0.0 && function_tolerance < 1.0, "function_tolerance must be in (0, 1)");
@@ -47,7 +50,8 @@ void SlidingWindowOptions::Check() const {
 
 SlidingWindowBA::SlidingWindowBA(const SlidingWindowOptions& options) : options_(options) { options_.Check(); }
 
-SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vector<WindowFrame>& frames) const {
+SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vector<WindowFrame>& frames,
+                                            const std::unordered_map<int64_t, Eigen::Vector3d>* initial_points) const {
   const auto start = std::chrono::steady_clock::now();
   CheckRig(rig);
   SlidingWindowResult result;
@@ -73,18 +77,39 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
 
   std::vector<std::array<double, 7>> cam_from_world;
   for (const WindowFrame& frame : frames) cam_from_world.push_back(PoseToParameters(frame.world_from_cam.inverse()));
-  std::unordered_map<int64_t, Eigen::Vector3d> points;
+  // The points in one array, reserved so that it never moves, in the (deterministic) order of `tracks`: the Schur
+  // ordering below sorts each group by address, so the addresses must follow that order for runs to repeat.
+  std::vector<Eigen::Vector3d> points;
+  std::vector<int64_t> point_track_ids;
   points.reserve(tracks.size());
+  point_track_ids.reserve(tracks.size());
   std::vector<int> residuals_per_frame(frames.size(), 0);
 
   ceres::HuberLoss huber(options_.huber_delta_px);
   PoseManifold pose_manifold;
-  ceres::Problem problem(BorrowedLossAndManifold());
+  // The costs live here (a deque never moves its elements), not one heap object each owned by the problem; the
+  // blocks are built correctly by construction, so Ceres' per-block checks of AddResidualBlock are skipped.
+  std::deque<StereoReprojectionAnalyticCost> costs;
+  ceres::Problem::Options problem_options = BorrowedLossAndManifold();
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.disable_all_safety_checks = true;
+  ceres::Problem problem(problem_options);
+  // Points eliminated first, poses in the reduced camera system: given, so Ceres need not search for the order.
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (const auto& [track_id, refs] : tracks) {
     if (static_cast<int>(refs.size()) < options_.min_track_frames) continue;
     Eigen::Vector3d point_in_world;
     bool initialised = false;
+    bool warm = false;
+    if (initial_points != nullptr) {
+      const auto it = initial_points->find(track_id);
+      if (it != initial_points->end() && it->second.allFinite()) {
+        point_in_world = it->second;
+        initialised = warm = true;
+      }
+    }
     for (const ObservationRef& ref : refs) {
+      if (initialised) break;
       const WindowObservation& o = frames[ref.frame].observations[ref.index];
       Eigen::Vector3d point_in_cam;
       if (o.left.x() - o.right.x() >= options_.min_disparity_px &&
@@ -95,22 +120,26 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
       }
     }
     if (!initialised) continue;
-    double* point = points.emplace(track_id, point_in_world).first->second.data();
+    points.push_back(point_in_world);
+    double* point = points.back().data();
     int added = 0;
     for (const ObservationRef& ref : refs) {
       const WindowObservation& o = frames[ref.frame].observations[ref.index];
       // The cost refuses points behind the camera; such an observation is a mismatch anyway.
       if (!((frames[ref.frame].world_from_cam.inverse() * point_in_world).z() > 0.0)) continue;
       if (!o.left.allFinite() || !o.right.allFinite()) continue;
-      problem.AddResidualBlock(StereoReprojectionCost::Create(rig, o.left, o.right), &huber,
-                               cam_from_world[ref.frame].data(), point);
+      costs.emplace_back(rig, o.left, o.right);
+      problem.AddResidualBlock(&costs.back(), &huber, cam_from_world[ref.frame].data(), point);
       ++residuals_per_frame[ref.frame];
       ++added;
     }
     if (added == 0) {
-      points.erase(track_id);
+      points.pop_back();  // no residual block refers to it
     } else {
+      point_track_ids.push_back(track_id);
+      ordering->AddElementToGroup(point, 0);
       result.num_residuals += added;
+      result.num_warm_points += warm;
     }
   }
   result.num_points = static_cast<int>(points.size());
@@ -121,6 +150,7 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
   for (size_t f = 0; f < frames.size(); ++f) {
     if (!problem.HasParameterBlock(cam_from_world[f].data())) continue;
     problem.SetManifold(cam_from_world[f].data(), &pose_manifold);
+    ordering->AddElementToGroup(cam_from_world[f].data(), 1);
     // The oldest pose is the gauge; a frame seeing fewer than 3 points has an unconstrained pose: keep it.
     if (f == 0 || residuals_per_frame[f] < 3) problem.SetParameterBlockConstant(cam_from_world[f].data());
   }
@@ -132,8 +162,13 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
     solver_options.linear_solver_type = ceres::ITERATIVE_SCHUR;
     solver_options.preconditioner_type = ceres::SCHUR_JACOBI;
   }
+  solver_options.linear_solver_ordering = ordering;
   solver_options.num_threads = 1;
-  solver_options.max_num_iterations = options_.max_iterations;
+  // Levenberg-Marquardt's diag(J'J) damping makes the steps invariant to column scaling, so Ceres' Jacobi scaling
+  // only costs (two passes over the Jacobian per evaluation): KITTI 06 poses without it differ by 5e-14 m.
+  solver_options.jacobi_scaling = false;
+  solver_options.max_num_iterations =
+      2 * result.num_warm_points >= result.num_points ? options_.warm_max_iterations : options_.max_iterations;
   solver_options.function_tolerance = options_.function_tolerance;
   solver_options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
@@ -148,8 +183,9 @@ SlidingWindowResult SlidingWindowBA::Refine(const StereoRig& rig, const std::vec
     if (!IsFinite(pose)) return fail("the refined window has a non-finite pose");
   }
   result.world_from_cam = std::move(refined);
-  for (const auto& [track_id, point] : points) {
-    if (point.allFinite()) result.point_in_world.emplace(track_id, point);
+  result.point_in_world.reserve(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (points[i].allFinite()) result.point_in_world.emplace(point_track_ids[i], points[i]);
   }
   result.success = true;
   result.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -129,7 +129,8 @@ TEST(StereoOdometryKitti, GaussNewtonFrameToFrameAccuracy) {
 }
 
 TEST(StereoOdometryKitti, CeresWindowAccuracy) {
-  // Measured 0.717 % / 0.0160 deg/m.
+  // Measured 0.719 % / 0.0160 deg/m with the warm-started one-iteration window (issue 15) and the uncapped detector;
+  // 0.717 % / 0.0160 with the cold 3-iteration window, 0.719 % / 0.0178 cold with 10 and the detector capped.
   ExpectAccuracy("ceres+window5", Options(SolverKind::kCeres, 5), 0.76, 0.0175);
 }
 
