@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "solvers/disparity_offset.h"
 #include "solvers/stereo_geometry.h"
 
 namespace cforb {
@@ -174,14 +175,15 @@ std::vector<MotionBiasAccumulator::InfluenceTerm> MotionBiasAccumulator::Influen
     Eigen::Matrix<double, 6, 6>* hessian) const {
   std::vector<InfluenceTerm> terms;
   hessian->setZero();
-  for (size_t i = first; i < end; ++i) {
-    StereoCorrespondence c = samples_[i].correspondence;
-    c.right_in_prev.x() -= disparity_offset;
-    c.right_in_cur.x() -= disparity_offset;
+  Correspondences raw;
+  for (size_t i = first; i < end; ++i) raw.push_back(samples_[i].correspondence);
+  // Corrected exactly as StereoOdometry corrects what its solvers see.
+  const Correspondences corrected = WithDisparityOffset(rig_, raw, disparity_offset);
+  for (size_t k = 0; k < corrected.size(); ++k) {
+    const StereoCorrespondence& c = corrected[k];
     InfluenceTerm term;
     Vector4d residual;
-    if (!TriangulateStereo(rig_, c.left_in_prev, c.right_in_prev, &c.point_in_prev) ||
-        !StereoResidual(rig_, true_cur_from_prev_[samples_[i].motion], c, &residual, &term.jacobian)) {
+    if (!StereoResidual(rig_, true_cur_from_prev_[samples_[first + k].motion], c, &residual, &term.jacobian)) {
       continue;
     }
     Vector4d weight;  // Huber's IRLS weights, as the Ceres solver sees them at this point

@@ -46,10 +46,7 @@ class RectifiedSequence : public StereoSequence {
   std::optional<Trajectory> GroundTruth() const override { return ground_truth_; }
 
   StereoFrame LoadFrame(int i) const override {
-    if (i < 0 || i >= NumFrames()) {
-      throw std::out_of_range("frame " + std::to_string(i) + " out of range [0, " + std::to_string(NumFrames()) +
-                              ") of sequence " + name_);
-    }
+    CheckFrameIndex(i);
     StereoFrame frame;
     frame.index = i;
     frame.timestamp = timestamps_[i];

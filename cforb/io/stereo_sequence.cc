@@ -18,6 +18,13 @@
 #include "cforb/io/tsukuba.h"
 
 namespace cforb {
+
+void StereoSequence::CheckFrameIndex(int i) const {
+  if (i < 0 || i >= NumFrames()) {
+    throw std::out_of_range("frame " + std::to_string(i) + " out of range [0, " + std::to_string(NumFrames()) +
+                            ") of sequence " + Name());
+  }
+}
 namespace {
 
 namespace fs = std::filesystem;
@@ -112,10 +119,7 @@ class FolderStereoSequence : public StereoSequence {
   std::optional<Trajectory> GroundTruth() const override { return ground_truth_; }
 
   StereoFrame LoadFrame(int i) const override {
-    if (i < 0 || i >= NumFrames()) {
-      throw std::out_of_range("frame " + std::to_string(i) + " out of range [0, " + std::to_string(NumFrames()) +
-                              ") of sequence " + name_);
-    }
+    CheckFrameIndex(i);
     StereoFrame frame;
     frame.index = i;
     frame.timestamp = timestamps_[i];

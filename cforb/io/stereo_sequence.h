@@ -37,6 +37,10 @@ class StereoSequence {
   virtual StereoFrame LoadFrame(int i) const = 0;
   // Left-camera world_from_cam poses, one per frame, when the dataset has them.
   virtual std::optional<Trajectory> GroundTruth() const = 0;
+
+ protected:
+  // For LoadFrame(): throws std::out_of_range naming the sequence unless 0 <= i < NumFrames().
+  void CheckFrameIndex(int i) const;
 };
 
 enum class KittiCamera { kGray, kColor };  // image_0/1 with P0/P1, or image_2/3 with P2/P3
