@@ -42,6 +42,15 @@ std::vector<std::string> Split(const std::string& line, char separator) {
   return items;
 }
 
+// The project's bad-input rule for a tool that cannot run: exit 1 and one "error: ..." line naming `names`.
+void ExpectOneErrorLine(const ToolRun& run, const std::string& names, const std::string& context) {
+  EXPECT_EQ(run.exit_code, 1) << context;
+  const auto lines = run.ErrLines();
+  ASSERT_EQ(lines.size(), 1u) << context << ":\n" << run.err;
+  EXPECT_EQ(lines[0].rfind("error: ", 0), 0u) << lines[0];
+  EXPECT_TRUE(Contains(lines[0], names)) << lines[0];
+}
+
 class PipelineCliTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -122,12 +131,7 @@ TEST_F(PipelineCliTest, BadFlagValuesGiveOneErrorLineAndExitOne) {
     bool has_out = false;
     for (const auto& a : args) has_out = has_out || a.rfind("--out=", 0) == 0;
     if (!has_out) args.push_back("--out=" + out);
-    const ToolRun run = RunTool("cforb_run", args, dir_, 60);
-    EXPECT_EQ(run.exit_code, 1) << c.args[0];
-    const auto lines = run.ErrLines();
-    ASSERT_EQ(lines.size(), 1u) << c.args[0] << ":\n" << run.err;
-    EXPECT_EQ(lines[0].rfind("error: ", 0), 0u) << lines[0];
-    EXPECT_TRUE(Contains(lines[0], c.names)) << lines[0];
+    ExpectOneErrorLine(RunTool("cforb_run", args, dir_, 60), c.names, c.args[0]);
   }
 }
 
@@ -146,11 +150,9 @@ TEST_F(PipelineCliTest, BiasPrintsTheRotationInfluenceGrid) {
   EXPECT_TRUE(Contains(run.out, "| row 2 of 2 |")) << run.out;
   EXPECT_FALSE(Contains(run.out, "| row 3 of")) << run.out;
 
-  for (const char* bad : {"--bias_rows=0", "--bias_columns=0", "--bias_first_frame=-1"}) {
-    const ToolRun failed = RunTool("cforb_bias", {bad, "--synth_frames=3", "--root=" + cache_}, dir_, 60);
-    EXPECT_EQ(failed.exit_code, 1) << bad;
-    ASSERT_EQ(failed.ErrLines().size(), 1u) << bad << ":\n" << failed.err;
-    EXPECT_TRUE(Contains(failed.ErrLines()[0], std::string(bad).substr(0, std::string(bad).find('=')))) << failed.err;
+  for (const std::string bad : {"--bias_rows=0", "--bias_columns=0", "--bias_first_frame=-1"}) {
+    ExpectOneErrorLine(RunTool("cforb_bias", {bad, "--synth_frames=3", "--root=" + cache_}, dir_, 60),
+                       bad.substr(0, bad.find('=')), bad);
   }
 }
 
@@ -197,10 +199,8 @@ TEST_F(PipelineCliTest, CompareWritesOneTableRowPerConfig) {
   EXPECT_EQ(static_cast<int>(ReadLines(out + "/ceres_window/00.txt").size()), kFrames);
   EXPECT_TRUE(fs::exists(out + "/plots/00_trajectories.gp"));
 
-  const ToolRun missing = RunTool("cforb_compare", {"--configs=" + dir_ + "/nope.flags", "--out=" + out}, dir_, 60);
-  EXPECT_EQ(missing.exit_code, 1);
-  ASSERT_EQ(missing.ErrLines().size(), 1u) << missing.err;
-  EXPECT_TRUE(Contains(missing.ErrLines()[0], "nope.flags")) << missing.err;
+  ExpectOneErrorLine(RunTool("cforb_compare", {"--configs=" + dir_ + "/nope.flags", "--out=" + out}, dir_, 60),
+                     "nope.flags", "--configs=nope.flags");
 }
 
 }  // namespace
