@@ -166,7 +166,7 @@ MotionBiasReport MotionBiasAccumulator::Report() const {
   for (const auto& bin : by_disparity) report.by_disparity.push_back(Summarize(bin));
   for (const auto& bin : by_column) report.by_column.push_back(Summarize(bin));
   for (const auto& sides : by_side) report.by_disparity_and_side.push_back({Summarize(sides[0]), Summarize(sides[1])});
-  report.rotation = InfluenceOnRotation(report.all.disparity_offset);
+  report.influence = InfluenceOfMatches(report.all.disparity_offset);
   return report;
 }
 
@@ -198,8 +198,8 @@ std::vector<MotionBiasAccumulator::InfluenceTerm> MotionBiasAccumulator::Influen
   return terms;
 }
 
-RotationInfluence MotionBiasAccumulator::InfluenceOnRotation(double disparity_offset) const {
-  RotationInfluence influence;
+MotionInfluence MotionBiasAccumulator::InfluenceOfMatches(double disparity_offset) const {
+  MotionInfluence influence;
   const InfluenceGrid grid{image_height_ > 0 ? options_.row_bins : 1, options_.column_bins, image_width_,
                            image_height_};
   influence.rows = grid.rows;
@@ -218,22 +218,30 @@ RotationInfluence MotionBiasAccumulator::InfluenceOnRotation(double disparity_of
     first = end;
     const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> solver(hessian);
     if (terms.size() < 3 || solver.info() != Eigen::Success) continue;
+    Eigen::Matrix<double, 6, 1> motion_step = Eigen::Matrix<double, 6, 1>::Zero();
     for (const InfluenceTerm& term : terms) {
       const Eigen::Matrix<double, 6, 1> step = -solver.solve(term.jacobian.transpose() * term.weighted_residual);
       const Eigen::Vector3d rotation = step.head<3>() * kMdegPerRad * per_frame;
       influence.cells[term.cell] += rotation;
       influence.total += rotation;
       influence.matches_per_frame[term.cell] += per_frame;
+      motion_step += step;
     }
+    // The step moves cur_from_prev; the camera's translation is that of its inverse.
+    const Eigen::Isometry3d& truth = true_cur_from_prev_[samples_[first - 1].motion];
+    const Eigen::Vector3d moved = ApplyIncrement(motion_step, truth).inverse().translation();
+    influence.translation_mm += (moved - truth.inverse().translation()) * 1000.0 * per_frame;
   }
   return influence;
 }
 
-std::string RotationInfluence::Markdown() const {
+std::string MotionInfluence::Markdown() const {
   std::ostringstream md;
-  md << "Rotation step from the true motion (disparity offset " << Cell(disparity_offset, 3)
-     << " px applied), mdeg per frame pair: pitch " << Cell(total.x(), 2) << ", yaw " << Cell(total.y(), 2)
-     << ", roll " << Cell(total.z(), 2) << "; split over the current left image (" << rows << " x " << columns
+  md << "Step from the true motion (disparity offset " << Cell(disparity_offset, 3)
+     << " px applied): rotation pitch " << Cell(total.x(), 2) << ", yaw " << Cell(total.y(), 2) << ", roll "
+     << Cell(total.z(), 2) << " mdeg per frame pair; translation x, y, z " << Cell(translation_mm.x(), 2) << ", "
+     << Cell(translation_mm.y(), 2) << ", " << Cell(translation_mm.z(), 2)
+     << " mm per frame pair (camera axes: x right, y down, z forward); the rotation split over the current left image (" << rows << " x " << columns
      << " cells, matches per frame pair in brackets)\n\n";
   const char* axes[3] = {"pitch", "yaw", "roll"};
   for (int axis = 0; axis < 3; ++axis) {
@@ -285,7 +293,7 @@ std::string MotionBiasReport::Markdown() const {
     row(bin + " left", by_disparity_and_side[i][0]);
     row(bin + " right", by_disparity_and_side[i][1]);
   }
-  md << "\n" << rotation.Markdown();
+  md << "\n" << influence.Markdown();
   return md.str();
 }
 

@@ -52,15 +52,20 @@ struct ResidualStats {
   double disparity_offset = 0.0;  // least-squares delta of d -> d + delta, px
 };
 
-// The rotation step's split over the image, mdeg per frame pair: cells[row * columns + column] is the (x, y, z)
-// = (pitch, yaw, roll) part of delta that the matches seen in that cell of the current left image contribute.
-struct RotationInfluence {
+// The step from the true motion, delta = -H^-1 sum J_i^T W_i r_i, that a solver linearised there would take: the
+// error the matches alone pull the estimate into. Its rotation is split over the image, mdeg per frame pair:
+// cells[row * columns + column] is the (x, y, z) = (pitch, yaw, roll) part of delta that the matches seen in that
+// cell of the current left image contribute.
+struct MotionInfluence {
   int rows = 0;
   int columns = 0;
   double disparity_offset = 0.0;  // px, applied before linearising (MotionBiasReport::all.disparity_offset)
   std::vector<Eigen::Vector3d> cells;
   std::vector<double> matches_per_frame;  // per cell
-  Eigen::Vector3d total = Eigen::Vector3d::Zero();  // the whole step, mdeg per frame pair
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();  // the whole step's rotation, mdeg per frame pair
+  // The whole step's change of the camera's translation prev_from_cur (x right, y down, z forward), mm per frame
+  // pair: what scripts/frame_errors.py would report as the translation error of a solver that takes the step.
+  Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();
 
   std::string Markdown() const;  // one table per axis
 };
@@ -74,7 +79,7 @@ struct MotionBiasReport {
   std::vector<ResidualStats> by_disparity;  // [i] covers [edges[i], edges[i + 1])
   std::vector<ResidualStats> by_column;     // left to right
   std::vector<std::vector<ResidualStats>> by_disparity_and_side;  // [bin][0 = left of c_u, 1 = right of c_u]
-  RotationInfluence rotation;
+  MotionInfluence influence;
 
   std::string Markdown() const;
 };
@@ -82,7 +87,7 @@ struct MotionBiasReport {
 // Accumulates residuals frame by frame; Report() can be called at any time.
 class MotionBiasAccumulator {
  public:
-  // image_height 0: the rotation influence has a single row.
+  // image_height 0: the influence grid has a single row.
   MotionBiasAccumulator(const MotionBiasOptions& options, const StereoRig& rig, int image_width, int image_height = 0);
 
   // `true_cur_from_prev` is the ground-truth motion of the left camera between the frames of `correspondences`.
@@ -104,7 +109,7 @@ class MotionBiasAccumulator {
   template <typename PredictFn>
   double FitParameter(const std::vector<const Sample*>& samples, double start, double step, PredictFn predict) const;
   ResidualStats Summarize(const std::vector<const Sample*>& samples) const;
-  // The cells of the rotation influence over the current left image.
+  // The cells of the influence grid over the current left image.
   struct InfluenceGrid {
     int rows, columns, width, height;
     size_t NumCells() const { return static_cast<size_t>(rows) * columns; }
@@ -123,7 +128,7 @@ class MotionBiasAccumulator {
   // The terms of samples_[first, end) (one motion) and their Gauss-Newton Hessian.
   std::vector<InfluenceTerm> InfluenceTerms(size_t first, size_t end, double disparity_offset,
                                             const InfluenceGrid& grid, Eigen::Matrix<double, 6, 6>* hessian) const;
-  RotationInfluence InfluenceOnRotation(double disparity_offset) const;
+  MotionInfluence InfluenceOfMatches(double disparity_offset) const;
 
   MotionBiasOptions options_;
   StereoRig rig_;

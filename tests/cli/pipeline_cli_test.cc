@@ -137,7 +137,7 @@ TEST_F(PipelineCliTest, BadFlagValuesGiveOneErrorLineAndExitOne) {
 
 // cforb_bias on the tiny street: the frames before --bias_first_frame are tracked but not measured, and the
 // rotation influence comes as one grid per axis of --bias_rows x --bias_columns cells.
-TEST_F(PipelineCliTest, BiasPrintsTheRotationInfluenceGrid) {
+TEST_F(PipelineCliTest, BiasPrintsTheMotionInfluenceGrid) {
   std::vector<std::string> args = TinyRun(cache_, dir_ + "/bias");
   for (const char* flag : {"--bias_first_frame=3", "--bias_rows=2", "--bias_columns=3"}) args.push_back(flag);
   const ToolRun run = RunTool("cforb_bias", args, dir_);

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "cforb/eval/frontend_bias.h"
 #include "cforb/synth/synthetic_sequence.h"
@@ -43,9 +44,11 @@ void ShiftRightObservations(const StereoRig& rig, double shift, Correspondences*
   }
 }
 
-MotionBiasReport Measure(const SyntheticProblem& problem) {
+// `true_cur_from_prev` defaults to the motion the problem's correspondences were made with.
+MotionBiasReport Measure(const SyntheticProblem& problem,
+                         const std::optional<Eigen::Isometry3d>& true_cur_from_prev = std::nullopt) {
   MotionBiasAccumulator accumulator(MotionBiasOptions(), problem.rig, kWidth);
-  accumulator.Add(problem.correspondences, problem.cur_from_prev);
+  accumulator.Add(problem.correspondences, true_cur_from_prev.value_or(problem.cur_from_prev));
   return accumulator.Report();
 }
 
@@ -103,14 +106,14 @@ TEST(MotionBias, CountsOutliersApart) {
 
 // A roll left out of the "true" motion is what the influence's step must put back, all of it in roll, and the
 // cells must add up to the step.
-TEST(MotionBias, RotationInfluenceRecoversAPlantedRoll) {
+TEST(MotionBias, MotionInfluenceRecoversAPlantedRoll) {
   const SyntheticProblem problem = Problem(0.0);
   constexpr double kRollMdeg = 10.0;
   const double roll_rad = kRollMdeg / 1000.0 * M_PI / 180.0;
   const Eigen::Isometry3d missing_roll(Eigen::AngleAxisd(-roll_rad, Eigen::Vector3d::UnitZ()));
   MotionBiasAccumulator accumulator(MotionBiasOptions(), problem.rig, kWidth, static_cast<int>(testing::kImageHeight));
   accumulator.Add(problem.correspondences, missing_roll * problem.cur_from_prev);
-  const RotationInfluence influence = accumulator.Report().rotation;
+  const MotionInfluence influence = accumulator.Report().influence;
   ASSERT_EQ(influence.cells.size(), 12u);
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   double matches = 0.0;
@@ -127,10 +130,32 @@ TEST(MotionBias, RotationInfluenceRecoversAPlantedRoll) {
   EXPECT_GT(matches, 300.0);
 }
 
-TEST(MotionBias, RotationInfluenceOfExactDataIsZero) {
-  const RotationInfluence influence = Measure(Problem(0.0)).rotation;
+// A "true" motion that moved the camera 5 mm less to the right and 3 mm less far down than the data did: the step
+// puts the translation back, in the camera's prev_from_cur as scripts/frame_errors.py reports it, and adds no
+// rotation. (Not a forward error: the disparity offset fitted at the given motion, which the step applies as the
+// tracker would, takes up part of one, as a depth scale and a forward motion trade off.)
+TEST(MotionBias, MotionInfluenceRecoversAPlantedTranslation) {
+  const SyntheticProblem problem = Problem(0.0);
+  const Eigen::Vector3d missing_mm(5.0, 3.0, 0.0);
+  Eigen::Isometry3d short_prev_from_cur = problem.cur_from_prev.inverse();
+  short_prev_from_cur.translation() -= missing_mm / 1000.0;
+  const MotionBiasReport report = Measure(problem, short_prev_from_cur.inverse());
+  const MotionInfluence& influence = report.influence;
+  std::printf("[motion_bias] planted translation (5, 3, 0) mm: step %.4f %.4f %.4f mm, rotation %.4f %.4f %.4f mdeg, "
+              "offset %.4f px\n", influence.translation_mm.x(), influence.translation_mm.y(),
+              influence.translation_mm.z(), influence.total.x(), influence.total.y(), influence.total.z(),
+              influence.disparity_offset);
+  EXPECT_NEAR(influence.translation_mm.x(), missing_mm.x(), 0.01);  // measured 4.9984
+  EXPECT_NEAR(influence.translation_mm.y(), missing_mm.y(), 0.01);  // measured 2.9978
+  EXPECT_NEAR(influence.translation_mm.z(), 0.0, 0.5);              // measured -0.26, with the fitted offset
+  EXPECT_NEAR(influence.total.norm(), 0.0, 0.05);                   // measured 0.034 mdeg
+}
+
+TEST(MotionBias, MotionInfluenceOfExactDataIsZero) {
+  const MotionInfluence influence = Measure(Problem(0.0)).influence;
   EXPECT_EQ(influence.rows, 1);  // no image height given
   EXPECT_NEAR(influence.total.norm(), 0.0, 1e-6);
+  EXPECT_NEAR(influence.translation_mm.norm(), 0.0, 1e-6);
 }
 
 TEST(MotionBias, MarkdownHasEveryBin) {
@@ -150,9 +175,9 @@ TEST(MotionBias, RejectsBadOptions) {
   EXPECT_THROW(MotionBiasAccumulator(options, testing::KittiRig(), kWidth), std::invalid_argument);
 }
 
-// The roll of docs/bias.md: from frame 12 (before it the ground truth is extrapolated), the step from the true
-// motion with the capped detector of before (orb_features = 3000) against the default uncapped one.
-TEST(MotionBiasKitti, Gray06RollComesFromTheCappedDetector) {
+// The roll and the translation of docs/bias.md: from frame 12 (before it the ground truth is extrapolated), the
+// step from the true motion with the capped detector of before (orb_features = 3000) against the default one.
+TEST(MotionBiasKitti, Gray06StepFromTheTrueMotion) {
   CFORB_DATA_ROOT_OR_SKIP(root);
   const auto sequence = OpenKittiSequence(root + "/kitti", "06", KittiCamera::kGray);
   MotionBiasOptions options;
@@ -160,13 +185,22 @@ TEST(MotionBiasKitti, Gray06RollComesFromTheCappedDetector) {
   options.column_bins = 6;
   FrontendOptions capped;
   capped.extractor.orb_features = 3000;
-  const RotationInfluence before = MeasureFrontendBias(*sequence, capped, options).rotation;
-  const RotationInfluence after = MeasureFrontendBias(*sequence, FrontendOptions(), options).rotation;
+  const MotionInfluence before = MeasureFrontendBias(*sequence, capped, options).influence;
+  const MotionInfluence after = MeasureFrontendBias(*sequence, FrontendOptions(), options).influence;
   std::printf("[motion_bias] KITTI 06 roll step, capped %.2f, uncapped %.2f mdeg per frame pair\n", before.total.z(),
               after.total.z());
   // Measured -7.80 and -3.55 (the trackers' own roll errors: -9.15 and -4.60, scripts/frame_errors.py).
   EXPECT_LT(before.total.z(), -6.5);
   EXPECT_GT(after.total.z(), -4.5);
+  // The sideways and vertical translation the matches pull towards at the true motion, either detector: the
+  // per-frame translation error that every CFORB config shares (docs/bias.md, "What the rest of t_err is").
+  // Measured (-5.63, 3.06) capped and (-5.03, 3.70) mm uncapped.
+  std::printf("[motion_bias] KITTI 06 translation step, uncapped %.2f %.2f %.2f mm per frame pair\n",
+              after.translation_mm.x(), after.translation_mm.y(), after.translation_mm.z());
+  for (const MotionInfluence* influence : {&before, &after}) {
+    EXPECT_LT(influence->translation_mm.x(), -4.0);
+    EXPECT_GT(influence->translation_mm.y(), 2.5);
+  }
 }
 
 TEST(MotionBiasKitti, Gray06ShowsTheDisparityOffset) {
