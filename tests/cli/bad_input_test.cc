@@ -29,8 +29,6 @@ namespace fs = std::filesystem;
 
 constexpr int kFrames = 4;
 
-bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-
 // Lines of stderr that mention `needle`.
 std::vector<std::string> LinesWith(const ToolRun& run, const std::string& needle) {
   std::vector<std::string> lines;

@@ -36,8 +36,6 @@ namespace fs = std::filesystem;
 
 constexpr int kClipFrames = 30;  // of the 51 of the shared 06 clip: long enough to be killed mid-way
 
-bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-
 // DST/sequences/06 whose frame j is source frame left[j] (image_0) and right[j] (image_1) of the shared clip
 // (symlinked; `swap` exchanges the folders), with times.txt and poses/06.txt taken row for row from `truth` (the
 // frames the recording really had at those times).

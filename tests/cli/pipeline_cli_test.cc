@@ -18,8 +18,6 @@ namespace fs = std::filesystem;
 
 constexpr int kFrames = 8;
 
-bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-
 // The flags of a tiny synthetic run into `out`, with the render cached in `cache`.
 std::vector<std::string> TinyRun(const std::string& cache, const std::string& out) {
   return {"--dataset=synthetic", "--root=" + cache, "--synth_frames=" + std::to_string(kFrames),
@@ -40,15 +38,6 @@ std::vector<std::string> Split(const std::string& line, char separator) {
   }
   items.push_back(item);
   return items;
-}
-
-// The project's bad-input rule for a tool that cannot run: exit 1 and one "error: ..." line naming `names`.
-void ExpectOneErrorLine(const ToolRun& run, const std::string& names, const std::string& context) {
-  EXPECT_EQ(run.exit_code, 1) << context;
-  const auto lines = run.ErrLines();
-  ASSERT_EQ(lines.size(), 1u) << context << ":\n" << run.err;
-  EXPECT_EQ(lines[0].rfind("error: ", 0), 0u) << lines[0];
-  EXPECT_TRUE(Contains(lines[0], names)) << lines[0];
 }
 
 class PipelineCliTest : public ::testing::Test {
@@ -135,8 +124,8 @@ TEST_F(PipelineCliTest, BadFlagValuesGiveOneErrorLineAndExitOne) {
   }
 }
 
-// cforb_bias on the tiny street: the frames before --bias_first_frame are tracked but not measured, and the
-// rotation influence comes as one grid per axis of --bias_rows x --bias_columns cells.
+// cforb_bias on the tiny street: the frames before --bias_first_frame are tracked but not measured, the motion
+// influence gives its translation, and its rotation comes as one grid per axis of --bias_rows x --bias_columns cells.
 TEST_F(PipelineCliTest, BiasPrintsTheMotionInfluenceGrid) {
   std::vector<std::string> args = TinyRun(cache_, dir_ + "/bias");
   for (const char* flag : {"--bias_first_frame=3", "--bias_rows=2", "--bias_columns=3"}) args.push_back(flag);
@@ -144,6 +133,7 @@ TEST_F(PipelineCliTest, BiasPrintsTheMotionInfluenceGrid) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_TRUE(Contains(run.out, "5 frame pairs")) << run.out;  // frames 3-7 against their previous frame
   EXPECT_TRUE(Contains(run.out, "| 3 of 3 |")) << run.out;
+  EXPECT_TRUE(Contains(run.out, "mdeg per frame pair; translation x, y, z ")) << run.out;
   for (const char* axis : {"| pitch | 1 of 3 | 2 of 3 | 3 of 3 |", "| yaw |", "| roll |"}) {
     EXPECT_TRUE(Contains(run.out, axis)) << axis << "\n" << run.out;
   }

@@ -20,8 +20,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-
 void ExpectFatal(const ToolRun& run, const std::vector<std::string>& parts) {
   EXPECT_EQ(run.exit_code, 1) << run.err;
   std::vector<std::string> errors;

@@ -16,8 +16,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-
 class SweepCliTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -46,12 +44,7 @@ TEST_F(SweepCliTest, BadFlagsGiveOneErrorLineAndNoJobs) {
   for (const Case& c : cases) {
     std::vector<std::string> args = c.args;
     if (c.args.front().rfind("--action=collect", 0) != 0) args.push_back("--out=" + dir_ + "/out");
-    const ToolRun run = RunTool("cforb_sweep", args, dir_);
-    EXPECT_EQ(run.exit_code, 1) << c.args.front() << "\n" << run.err;
-    const auto lines = run.ErrLines();
-    ASSERT_EQ(lines.size(), 1u) << c.args.front() << "\n" << run.err;
-    EXPECT_TRUE(Contains(lines[0], "error: ")) << lines[0];
-    EXPECT_TRUE(Contains(lines[0], c.names)) << c.names << " not in: " << lines[0];
+    ExpectOneErrorLine(RunTool("cforb_sweep", args, dir_), c.names, c.args.front());
     EXPECT_FALSE(fs::exists(dir_ + "/out/jobs.txt")) << c.args.front();
   }
 }
@@ -82,11 +75,8 @@ TEST_F(SweepCliTest, CollectNamesTheUnfinishedJob) {
     WriteFile(run + "/06.txt", rows);
   }
   const ToolRun collect = RunTool("cforb_sweep", {"--action=collect", "--out=" + out}, dir_);
-  EXPECT_EQ(collect.exit_code, 1);
-  const auto lines = collect.ErrLines();
-  ASSERT_EQ(lines.size(), 1u) << collect.err;
-  EXPECT_TRUE(Contains(lines[0], out + "/runs/huber_px-2/kitti_06/06.txt")) << lines[0];
-  EXPECT_TRUE(Contains(lines[0], "3 poses for 4 frames")) << lines[0];
+  ExpectOneErrorLine(collect, out + "/runs/huber_px-2/kitti_06/06.txt", "collect");
+  EXPECT_TRUE(Contains(collect.err, "3 poses for 4 frames")) << collect.err;
   EXPECT_FALSE(fs::exists(out + "/sweep.csv"));
 }
 

@@ -29,6 +29,18 @@ struct ToolRun {
   }
 };
 
+inline bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// A tool that cannot run: exit 1 and exactly one stderr line, "error: ..." naming `names` (the flag or the file).
+// `context` says which case failed.
+inline void ExpectOneErrorLine(const ToolRun& run, const std::string& names, const std::string& context) {
+  EXPECT_EQ(run.exit_code, 1) << context << "\n" << run.err;
+  const std::vector<std::string> lines = run.ErrLines();
+  ASSERT_EQ(lines.size(), 1u) << context << ":\n" << run.err;
+  EXPECT_EQ(lines[0].rfind("error: ", 0), 0u) << lines[0];
+  EXPECT_TRUE(Contains(lines[0], names)) << names << " not in: " << lines[0];
+}
+
 inline std::string ReadWholeFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream text;
