@@ -60,8 +60,11 @@ fi
 
 if has_step asan; then
   section "sanitizers (address, undefined)"
+  # -O1 -g1, not RelWithDebInfo's -O2 -g: the sanitizer build was 12 of CI's 29 minutes, and -O1 (what the ASan
+  # docs recommend) with line tables and function names (enough for the sanitizers' stack traces) compiles about
+  # twice as fast (disparity_offset.cc: 21 s against 45 s of CPU).
   BUILD_DIR=build-asan bash scripts/build.sh -DCFORB_SANITIZE=ON -DCFORB_BUILD_BENCHMARKS=OFF \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   # The local-cluster test (label cluster) drives the same tools through Slurm and GNU parallel; the unit step
   # runs it, and under the sanitizers it would only repeat that, several times slower.
