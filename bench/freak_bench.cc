@@ -61,11 +61,18 @@ void BM_FreakIntegralImage(benchmark::State& state) {
 }
 
 void BM_FreakDescribe(benchmark::State& state) { Describe(state, cforb::Freak::create()); }
+// The sub-pixel boxes (FreakOptions::integer_boxes = false), the default before the third speed round.
+void BM_FreakDescribeSubPixel(benchmark::State& state) {
+  cforb::FreakOptions options;
+  options.integer_boxes = false;
+  Describe(state, cforb::Freak::create(options));
+}
 void BM_OrbDescribe(benchmark::State& state) { Describe(state, cv::ORB::create()); }
 void BM_BriskDescribe(benchmark::State& state) { Describe(state, cv::BRISK::create()); }
 
 BENCHMARK(BM_FreakIntegralImage)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FreakDescribe)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FreakDescribeSubPixel)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OrbDescribe)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BriskDescribe)->Unit(benchmark::kMillisecond);
 

@@ -115,7 +115,11 @@ int main(int argc, char** argv) {
     std::cerr << FLAGS_data_dir << ": no .png images under kitti/ or kitti_color/\n";
     return 1;
   }
-  const cforb::FreakPattern pattern(cforb::FreakOptions{});
+  // The table in freak_pairs.inc was trained on the sub-pixel box means (before integer boxes became the default);
+  // training on them keeps the tool reproducing it.
+  cforb::FreakOptions freak_options;
+  freak_options.integer_boxes = false;
+  const cforb::FreakPattern pattern(freak_options);
   cv::Ptr<cv::ORB> orb = cv::ORB::create(FLAGS_keypoints_per_image);
   BitColumns samples(num_tests);
   std::vector<bool> outcomes(num_tests);

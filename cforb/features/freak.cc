@@ -1,10 +1,12 @@
 #include "cforb/features/freak.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <numeric>
+#include <limits>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -88,6 +90,56 @@ std::array<OrientationPair, FreakPattern::kNumOrientationPairs> BuildOrientation
 const std::array<OrientationPair, FreakPattern::kNumOrientationPairs>& OrientationPairs() {
   static const auto pairs = BuildOrientationPairs();
   return pairs;
+}
+
+// The orientation sum rewritten per field for the integer path: sum over pairs of (m_a - m_b) d_p equals sum over
+// fields of m_i W_i with W_i = sum of d_p over the pairs where i is a, minus those where it is b. Thirty fields in
+// four groups of eight lanes (the last two weights zero) instead of 45 pair differences.
+struct OrientationLanes {
+  static constexpr int kLanes = 32;
+  float wx[kLanes] = {};
+  float wy[kLanes] = {};
+};
+
+const OrientationLanes& OrientationWeights() {
+  static const OrientationLanes lanes = [] {
+    static_assert(FreakPattern::kOrientationFields <= OrientationLanes::kLanes, "weights fit the lanes");
+    double wx[OrientationLanes::kLanes] = {}, wy[OrientationLanes::kLanes] = {};
+    for (const OrientationPair& pair : OrientationPairs()) {
+      wx[pair.a] += pair.dx;
+      wy[pair.a] += pair.dy;
+      wx[pair.b] -= pair.dx;
+      wy[pair.b] -= pair.dy;
+    }
+    OrientationLanes l;
+    for (int i = 0; i < OrientationLanes::kLanes; ++i) {
+      l.wx[i] = static_cast<float>(wx[i]);
+      l.wy[i] = static_cast<float>(wy[i]);
+    }
+    return l;
+  }();
+  return lanes;
+}
+
+// Sum of eight lane accumulators in the AVX2 kernel's order: halves, then quarters, then the last pair.
+inline float ReduceLanes(const float* acc) {
+  const float q0 = acc[0] + acc[4], q1 = acc[1] + acc[5], q2 = acc[2] + acc[6], q3 = acc[3] + acc[7];
+  const float p0 = q0 + q2, p1 = q1 + q3;
+  return p0 + p1;
+}
+
+// The orientation vector of the upright integer-box means, per-lane products summed group by group.
+inline void OrientationVectorPortable(const float* means, float* ox, float* oy) {
+  const OrientationLanes& w = OrientationWeights();
+  float ax[8] = {}, ay[8] = {};
+  for (int g = 0; g < OrientationLanes::kLanes; g += 8) {
+    for (int l = 0; l < 8; ++l) {
+      ax[l] = ax[l] + means[g + l] * w.wx[g + l];
+      ay[l] = ay[l] + means[g + l] * w.wy[g + l];
+    }
+  }
+  *ox = ReduceLanes(ax);
+  *oy = ReduceLanes(ay);
 }
 
 // The integral image sampled bilinearly at real coordinates (u, v) in integral-image units (u = x + 0.5). For a
@@ -174,6 +226,17 @@ void FieldMeansAt(const int32_t* integral, int stride, float x, float y, const F
   }
 }
 
+// The first `count` integer boxes around the integral-image index `base` (the keypoint's pixel): box sum from four
+// integral samples (exact in int32: a box holds at most 255 x 115^2 at the largest scale), times 1 / area.
+void BoxMeansPortable(const int32_t* integral, int stride, int base, const FreakPattern::BoxLanes& box, int count,
+                      float* means) {
+  for (int i = 0; i < count; ++i) {
+    const int32_t* top = integral + base + box.top[i] * stride;
+    const int32_t* bottom = integral + base + box.bottom[i] * stride;
+    const int32_t sum = (bottom[box.right[i]] - bottom[box.left[i]]) - (top[box.right[i]] - top[box.left[i]]);
+    means[i] = static_cast<float>(sum) * box.inv_area[i];
+  }
+}
 
 #if CFORB_FREAK_AVX2
 // Four fields at a time: the scalar BoxMean's float and double operations, in the same order, one field per lane
@@ -233,16 +296,61 @@ __attribute__((target("avx2"))) void FieldMeansAvx2(const int32_t* integral, int
   }
 }
 
-// The 512 comparisons, eight per byte: gather the eight a- and b-means, compare, keep the sign bits.
+// The 512 comparisons, eight per byte: gather the eight a- and b-means, compare, keep the sign bits; four bytes
+// are assembled and stored as one little-endian word (byte k of the row is bits 8k..8k+7 of the word).
 __attribute__((target("avx2"))) void CompareAvx2(const float* means, const int32_t* a, const int32_t* b,
                                                  uint8_t* row) {
-  for (int byte = 0; byte < Freak::kDescriptorBytes; ++byte) {
-    const __m256i ia = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + 8 * byte));
-    const __m256i ib = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b + 8 * byte));
-    const __m256 ma = _mm256_i32gather_ps(means, ia, 4);
-    const __m256 mb = _mm256_i32gather_ps(means, ib, 4);
-    row[byte] = static_cast<uint8_t>(_mm256_movemask_ps(_mm256_cmp_ps(ma, mb, _CMP_GT_OQ)));
+  for (int word = 0; word < Freak::kDescriptorBytes / 4; ++word) {
+    uint32_t bits = 0;
+    for (int k = 0; k < 4; ++k) {
+      const int first = 32 * word + 8 * k;
+      const __m256i ia = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + first));
+      const __m256i ib = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b + first));
+      const __m256 ma = _mm256_i32gather_ps(means, ia, 4);
+      const __m256 mb = _mm256_i32gather_ps(means, ib, 4);
+      bits |= static_cast<uint32_t>(_mm256_movemask_ps(_mm256_cmp_ps(ma, mb, _CMP_GT_OQ))) << (8 * k);
+    }
+    const uint8_t bytes[4] = {static_cast<uint8_t>(bits), static_cast<uint8_t>(bits >> 8),
+                              static_cast<uint8_t>(bits >> 16), static_cast<uint8_t>(bits >> 24)};
+    std::memcpy(row + 4 * word, bytes, 4);
   }
+}
+
+// Eight integer boxes at a time: the four corner samples by 32-bit gathers, the same integer sums and float
+// product as BoxMeansPortable (exact integer arithmetic, one IEEE multiply), so the means are bit-identical.
+__attribute__((target("avx2"))) void BoxMeansAvx2(const int32_t* integral, int stride, int base,
+                                                  const FreakPattern::BoxLanes& box, int count, float* means) {
+  const __m256i vstride = _mm256_set1_epi32(stride), vbase = _mm256_set1_epi32(base);
+  for (int i = 0; i < count; i += 8) {
+    const __m256i left = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(box.left + i));
+    const __m256i right = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(box.right + i));
+    const __m256i top = _mm256_add_epi32(
+        vbase, _mm256_mullo_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(box.top + i)), vstride));
+    const __m256i bottom = _mm256_add_epi32(
+        vbase, _mm256_mullo_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(box.bottom + i)), vstride));
+    const __m256i tl = _mm256_i32gather_epi32(integral, _mm256_add_epi32(top, left), 4);
+    const __m256i tr = _mm256_i32gather_epi32(integral, _mm256_add_epi32(top, right), 4);
+    const __m256i bl = _mm256_i32gather_epi32(integral, _mm256_add_epi32(bottom, left), 4);
+    const __m256i br = _mm256_i32gather_epi32(integral, _mm256_add_epi32(bottom, right), 4);
+    const __m256i sum = _mm256_sub_epi32(_mm256_sub_epi32(br, bl), _mm256_sub_epi32(tr, tl));
+    _mm256_storeu_ps(means + i, _mm256_mul_ps(_mm256_cvtepi32_ps(sum), _mm256_loadu_ps(box.inv_area + i)));
+  }
+}
+
+// OrientationVectorPortable in eight lanes: the same products and sums in the same order.
+__attribute__((target("avx2"))) void OrientationVectorAvx2(const float* means, float* ox, float* oy) {
+  const OrientationLanes& w = OrientationWeights();
+  __m256 ax = _mm256_setzero_ps(), ay = _mm256_setzero_ps();
+  for (int g = 0; g < OrientationLanes::kLanes; g += 8) {
+    const __m256 m = _mm256_loadu_ps(means + g);
+    ax = _mm256_add_ps(ax, _mm256_mul_ps(m, _mm256_loadu_ps(w.wx + g)));
+    ay = _mm256_add_ps(ay, _mm256_mul_ps(m, _mm256_loadu_ps(w.wy + g)));
+  }
+  float lanes_x[8], lanes_y[8];
+  _mm256_storeu_ps(lanes_x, ax);
+  _mm256_storeu_ps(lanes_y, ay);
+  *ox = ReduceLanes(lanes_x);
+  *oy = ReduceLanes(lanes_y);
 }
 
 bool CpuHasAvx2() { return __builtin_cpu_supports("avx2"); }
@@ -277,6 +385,22 @@ void ComparePortable(const float* means, uint8_t* row) {
     for (int k = 0; k < 8; ++k) bits |= static_cast<unsigned>(means[p[k].a] > means[p[k].b]) << k;
     row[byte] = static_cast<uint8_t>(bits);
   }
+}
+
+// Keypoint indices by pixel row, top to bottom: a counting sort (the order within a row does not matter, each
+// keypoint is described on its own). Rows outside the image, and NaN, are clamped to it; they fail the fit test.
+std::vector<int> RowOrder(const std::vector<cv::KeyPoint>& keypoints, int rows) {
+  std::vector<int> row_of(keypoints.size());
+  std::vector<int> start(static_cast<size_t>(rows) + 1, 0);
+  for (size_t i = 0; i < keypoints.size(); ++i) {
+    const float y = keypoints[i].pt.y;
+    row_of[i] = y >= 0.0f ? (y < static_cast<float>(rows) ? static_cast<int>(y) : rows - 1) : 0;
+    ++start[row_of[i] + 1];
+  }
+  for (int r = 0; r < rows; ++r) start[r + 1] += start[r];
+  std::vector<int> order(keypoints.size());
+  for (size_t i = 0; i < keypoints.size(); ++i) order[start[row_of[i]]++] = static_cast<int>(i);
+  return order;
 }
 
 }  // namespace
@@ -326,6 +450,7 @@ FreakPattern::FreakPattern(const FreakOptions& options) : options_(options) {
     }
   }
   use_avx2_ = options_.allow_avx2 && CpuHasAvx2();
+  box_tables_ = std::make_shared<BoxTableCache>(num_scales_);
 }
 
 cv::Mat FreakPattern::Integral(const cv::Mat& gray) {
@@ -355,11 +480,42 @@ bool FreakPattern::FieldMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, f
 }
 
 bool FreakPattern::LaneMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, float* means) const {
+  return LaneMeans(integral, ScaleIndex(*keypoint), keypoint, means);
+}
+
+bool FreakPattern::LaneMeans(const cv::Mat& integral, int scale, cv::KeyPoint* keypoint, float* means) const {
+  return options_.integer_boxes ? IntegerMeans(integral, keypoint, scale, means)
+                                : SubPixelMeans(integral, keypoint, scale, means);
+}
+
+namespace {
+
+// Orientation (paper eq. 3): O = 1/M sum over the long pairs of (I(Pa) - I(Pb)) (Pa - Pb) / |Pa - Pb|, on the
+// upright pattern's means; 1/M does not change the angle. Radians in (-pi, pi].
+float OrientationAngle(const float* means) {
+  float ox = 0.0f;
+  float oy = 0.0f;
+  for (const OrientationPair& pair : OrientationPairs()) {
+    const float diff = means[pair.a] - means[pair.b];
+    ox += diff * pair.dx;
+    oy += diff * pair.dy;
+  }
+  return std::atan2(oy, ox);
+}
+
+float Degrees(float angle) {
+  float degrees = angle * static_cast<float>(180.0 / kPi);
+  if (degrees < 0.0f) degrees += 360.0f;
+  return degrees;
+}
+
+}  // namespace
+
+bool FreakPattern::SubPixelMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, int scale, float* means) const {
   const float x = keypoint->pt.x;
   const float y = keypoint->pt.y;
   const int cols = integral.cols - 1;
   const int rows = integral.rows - 1;
-  const int scale = ScaleIndex(*keypoint);
   const float radius = options_.pattern_scale * scales_[scale];
   // Every box stays inside [0, cols-1] x [0, rows-1] widened by half a pixel, so bilinear integral samples never
   // read past the last integral column/row.
@@ -381,23 +537,109 @@ bool FreakPattern::LaneMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, fl
     field_means(kNumFields, 1.0f, 0.0f);
     return true;
   }
-  // Orientation (paper eq. 3): O = 1/M sum over the long pairs of (I(Pa) - I(Pb)) (Pa - Pb) / |Pa - Pb|, on the
-  // upright pattern; 1/M does not change the angle. The pairs use only the five outer rings, so the upright pass
-  // computes just those fields.
+  // The orientation pairs use only the five outer rings, so the upright pass computes just those fields.
   field_means(kOrientationFields, 1.0f, 0.0f);
-  float ox = 0.0f;
-  float oy = 0.0f;
-  for (const OrientationPair& pair : OrientationPairs()) {
-    const float diff = means[pair.a] - means[pair.b];
-    ox += diff * pair.dx;
-    oy += diff * pair.dy;
-  }
-  const float angle = std::atan2(oy, ox);
+  const float angle = OrientationAngle(means);
   field_means(kNumFields, std::cos(angle), std::sin(angle));
-  float degrees = angle * static_cast<float>(180.0 / kPi);
-  if (degrees < 0.0f) degrees += 360.0f;
-  keypoint->angle = degrees;
+  keypoint->angle = Degrees(angle);
   return true;
+}
+
+bool FreakPattern::IntegerMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, int scale, float* means) const {
+  // The keypoint's pixel (round half up); the tables' corners lie within [-floor(radius), floor(radius) + 1] of
+  // it, so the sub-pixel path's fit test, made on the pixel, keeps every integral index in the image.
+  const int kx = static_cast<int>(std::floor(keypoint->pt.x + 0.5f));
+  const int ky = static_cast<int>(std::floor(keypoint->pt.y + 0.5f));
+  const int cols = integral.cols - 1;
+  const int rows = integral.rows - 1;
+  const float radius = options_.pattern_scale * scales_[scale];
+  const float x = static_cast<float>(kx), y = static_cast<float>(ky);
+  if (!(x - radius >= 0.0f && y - radius >= 0.0f && x + radius <= cols - 1 && y + radius <= rows - 1)) return false;
+
+  const auto* data = integral.ptr<int32_t>();
+  const int stride = static_cast<int>(integral.step1());
+  const int base = ky * stride + kx;
+  const BoxLanes* tables = BoxTables(scale);
+  auto box_means = [&](const BoxLanes& box, int count) {
+#if CFORB_FREAK_AVX2
+    if (use_avx2_) {
+      BoxMeansAvx2(data, stride, base, box, (count + 7) / 8 * 8, means);
+      return;
+    }
+#endif
+    BoxMeansPortable(data, stride, base, box, count, means);
+  };
+  if (!options_.orientation_normalized) {
+    box_means(tables[0], kNumFields);
+    return true;
+  }
+  box_means(tables[0], OrientationLanes::kLanes);
+  float ox = 0.0f, oy = 0.0f;
+#if CFORB_FREAK_AVX2
+  if (use_avx2_) {
+    OrientationVectorAvx2(means, &ox, &oy);
+  } else {
+    OrientationVectorPortable(means, &ox, &oy);
+  }
+#else
+  OrientationVectorPortable(means, &ox, &oy);
+#endif
+  const float angle = std::atan2(oy, ox);
+  // Nearest bin; bin b is the pattern turned by 2 pi b / kOrientationBins (counter-clockwise in x right, y down
+  // terms, as the sub-pixel rotation).
+  const int bin = static_cast<int>(std::floor(angle * static_cast<float>(kOrientationBins / (2.0 * kPi)) + 0.5f)) &
+                  (kOrientationBins - 1);
+  box_means(tables[bin], kNumFields);
+  keypoint->angle = Degrees(angle);
+  return true;
+}
+
+struct FreakPattern::BoxTableCache {
+  explicit BoxTableCache(int num_scales) : built(new std::atomic<bool>[num_scales]), tables(num_scales) {
+    for (int k = 0; k < num_scales; ++k) built[k].store(false, std::memory_order_relaxed);
+  }
+  std::unique_ptr<std::atomic<bool>[]> built;  // tables[k] is complete (read without the lock once true)
+  std::mutex mutex;                             // serialises building
+  std::vector<std::vector<BoxLanes>> tables;    // kOrientationBins per scale, empty until built
+};
+
+// Double-checked: one acquire load per keypoint once built (std::call_once cost ~50 instructions per call here).
+const FreakPattern::BoxLanes* FreakPattern::BoxTables(int scale) const {
+  BoxTableCache& cache = *box_tables_;
+  if (!cache.built[scale].load(std::memory_order_acquire)) {
+    std::lock_guard<std::mutex> lock(cache.mutex);
+    if (!cache.built[scale].load(std::memory_order_relaxed)) {
+      BuildBoxTables(scale);
+      cache.built[scale].store(true, std::memory_order_release);
+    }
+  }
+  return cache.tables[scale].data();
+}
+
+void FreakPattern::BuildBoxTables(int scale) const {
+  static_assert((kOrientationBins & (kOrientationBins - 1)) == 0, "bins are wrapped with a mask");
+  const ScaledField* fields = &scaled_fields_[static_cast<size_t>(scale) * kNumFields];
+  // Corners are clamped to the pattern's pixel radius so that the fit test bounds every read (see IntegerMeans).
+  const double reach = std::floor(options_.pattern_scale * scales_[scale]);
+  std::vector<BoxLanes>& tables = box_tables_->tables[scale];
+  tables.resize(kOrientationBins);
+  for (int bin = 0; bin < kOrientationBins; ++bin) {
+    const double angle = 2.0 * kPi * bin / kOrientationBins;
+    const double c = bin == 0 ? 1.0 : std::cos(angle), s = bin == 0 ? 0.0 : std::sin(angle);
+    BoxLanes& box = tables[bin];
+    for (int i = 0; i < kLaneFields; ++i) {
+      const ScaledField& f = fields[std::min(i, kNumFields - 1)];  // pad lanes repeat the centre field
+      // The sub-pixel path's box [centre + 0.5 - half, centre + 0.5 + half) in integral coordinates, with each
+      // edge rounded to the nearest grid line (half up, so a one-pixel box on the pixel stays one pixel).
+      const double cx = c * f.px - s * f.py + 0.5, cy = s * f.px + c * f.py + 0.5;
+      auto edge = [&](double u) { return static_cast<int32_t>(std::clamp(std::floor(u + 0.5), -reach, reach + 1)); };
+      box.left[i] = edge(cx - f.half);
+      box.right[i] = std::max(edge(cx + f.half), box.left[i] + 1);
+      box.top[i] = edge(cy - f.half);
+      box.bottom[i] = std::max(edge(cy + f.half), box.top[i] + 1);
+      box.inv_area[i] = 1.0f / static_cast<float>((box.right[i] - box.left[i]) * (box.bottom[i] - box.top[i]));
+    }
+  }
 }
 
 const std::array<FreakPair, 512>& FreakPairs() {
@@ -428,14 +670,20 @@ void Freak::detectAndCompute(cv::InputArray image, cv::InputArray /*mask*/, std:
   cv::Mat out(static_cast<int>(keypoints.size()), kDescriptorBytes, CV_8U);
   // Visiting keypoints top to bottom keeps the integral rows they read in cache (ORB returns them by level and
   // response, i.e. scattered); rows are written back in the caller's order.
-  std::vector<int> by_row(keypoints.size());
-  std::iota(by_row.begin(), by_row.end(), 0);
-  std::stable_sort(by_row.begin(), by_row.end(), [&](int i, int j) { return keypoints[i].pt.y < keypoints[j].pt.y; });
+  const std::vector<int> by_row = RowOrder(keypoints, gray.rows);
   std::vector<uint8_t> fits(keypoints.size(), 0);
   float means[FreakPattern::kLaneFields];
   const PairIndices& indices = PairIndexArrays();
+  // Keypoints of one detector level share one size, so the scale index (a log2 and a rounding) is computed once
+  // per run of equal sizes.
+  float last_size = std::numeric_limits<float>::quiet_NaN();
+  int scale = 0;
   for (int i : by_row) {
-    fits[i] = pattern_.LaneMeans(integral, &keypoints[i], means);
+    if (!(keypoints[i].size == last_size)) {
+      scale = pattern_.ScaleIndex(keypoints[i]);
+      last_size = keypoints[i].size;
+    }
+    fits[i] = pattern_.LaneMeans(integral, scale, &keypoints[i], means);
     if (!fits[i]) continue;
     uint8_t* row = out.ptr<uint8_t>(i);
 #if CFORB_FREAK_AVX2
@@ -457,7 +705,8 @@ void Freak::detectAndCompute(cv::InputArray image, cv::InputArray /*mask*/, std:
     ++kept;
   }
   keypoints.resize(kept);
-  out.rowRange(0, kept).copyTo(descriptors);
+  // A cv::Mat output takes the rows without a copy (other output kinds copy).
+  descriptors.assign(kept == out.rows ? out : out.rowRange(0, kept));
 }
 
 }  // namespace cforb

@@ -5,6 +5,8 @@
 // pairs, and 512 trained field comparisons form a 64-byte descriptor ordered coarse to fine, so the first
 // 16 bytes suit the paper's matching cascade (CascadeHammingDistance in cforb/features/hamming.h).
 #include <array>
+#include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -26,6 +28,13 @@ struct FreakOptions {
   // Use the AVX2 kernels (box means four fields at a time, gathered comparisons) when the CPU has AVX2. They give
   // bit-identical descriptors; false forces the portable path (the tests compare the two).
   bool allow_avx2 = true;
+  // Boxes with integer corners from tables precomputed per pattern scale and per one of
+  // FreakPattern::kOrientationBins pattern orientations, on the keypoint rounded to the pixel grid, as in the
+  // authors' reference code (and OpenCV's xfeatures2d FREAK): a field's box sum is four integral loads and its
+  // mean an integer sum times a precomputed reciprocal area. False: the sub-pixel form -- the exact rotated
+  // positions, bilinear integral samples at fractional box edges, about four times the instructions (measured in
+  // docs/results.md, "Speed, third round"). Default ORB/FAST keypoints of one level lie on the pixel grid anyway.
+  bool integer_boxes = true;
 
   void Check() const;
 };
@@ -45,8 +54,13 @@ class FreakPattern {
   static constexpr int kScalesPerOctave = 16;
   // The five outer rings (fields 0-29), the only ones the orientation pairs use.
   static constexpr int kOrientationFields = 30;
-  // kNumFields rounded up to whole groups of four lanes (the AVX2 kernel's width).
-  static constexpr int kLaneFields = 44;
+  // kNumFields rounded up to whole groups of eight lanes (the integer AVX2 kernel's width; the sub-pixel one takes
+  // four at a time).
+  static constexpr int kLaneFields = 48;
+  // Pattern orientations of the integer-box tables (FreakOptions::integer_boxes): 256 as in the reference code,
+  // 1.4 degrees apart: rounding the angle to a bin moves the outer ring's centres (14.7 px out at the reference
+  // size) by at most 0.18 px, less than the rounding of the box corners to the pixel grid.
+  static constexpr int kOrientationBins = 256;
 
   explicit FreakPattern(const FreakOptions& options);
 
@@ -63,6 +77,10 @@ class FreakPattern {
   bool FieldMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, float* means) const;
   // The same into kLaneFields floats (the first kNumFields are the means, the rest padding), without the copy.
   bool LaneMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, float* means) const;
+  // The same with the keypoint's ScaleIndex given (it depends on KeyPoint::size only, so callers can reuse it).
+  bool LaneMeans(const cv::Mat& integral, int scale, cv::KeyPoint* keypoint, float* means) const;
+  // Index of the precomputed pattern scale nearest to the keypoint's size.
+  int ScaleIndex(const cv::KeyPoint& keypoint) const;
   bool UsesAvx2() const { return use_avx2_; }
 
   // Pattern radius in pixels (the fit margin) for this keypoint.
@@ -79,15 +97,28 @@ class FreakPattern {
     float px[kLaneFields], py[kLaneFields], half[kLaneFields];
     double area[kLaneFields];
   };
+  // The integer boxes of one scale and orientation bin, relative to the keypoint's pixel in integral-image
+  // coordinates: the box covers columns [left, right) and rows [top, bottom); padded like FieldLanes.
+  struct BoxLanes {
+    int32_t left[kLaneFields], right[kLaneFields], top[kLaneFields], bottom[kLaneFields];
+    float inv_area[kLaneFields];
+  };
 
  private:
-  int ScaleIndex(const cv::KeyPoint& keypoint) const;
+  bool SubPixelMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, int scale, float* means) const;
+  bool IntegerMeans(const cv::Mat& integral, cv::KeyPoint* keypoint, int scale, float* means) const;
+  // The kOrientationBins box tables of one scale, built on first use (thread-safe: the left and right images may
+  // be described at the same time by one Freak).
+  const BoxLanes* BoxTables(int scale) const;
+  void BuildBoxTables(int scale) const;
 
   FreakOptions options_;
   int num_scales_ = 0;
   std::vector<float> scales_;  // pattern scale factor per index, relative to the reference keypoint size
   std::vector<ScaledField> scaled_fields_;  // kNumFields per scale index
   std::vector<FieldLanes> field_lanes_;     // one per scale index
+  struct BoxTableCache;
+  std::shared_ptr<BoxTableCache> box_tables_;  // shared by copies of the pattern; built lazily per scale
   bool use_avx2_ = false;
 };
 

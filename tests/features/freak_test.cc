@@ -321,24 +321,29 @@ TEST(Freak, RemovesKeypointsWhosePatternLeavesTheImage) {
       {cv::Point2f(21.9f, 100), 31},  {cv::Point2f(22.0f, 100), 31},  {cv::Point2f(150, 5), 31},
       {cv::Point2f(150, 100), 31},    {cv::Point2f(277.0f, 100), 31}, {cv::Point2f(277.1f, 100), 31},
       {cv::Point2f(150, 177.5f), 31}, {cv::Point2f(150, 60), 93},     {cv::Point2f(150, 100), 93}};
-  std::vector<cv::KeyPoint> kept = keypoints;
-  cv::Mat descriptors;
-  Freak::create()->compute(image, kept, descriptors);
-  // Size 93 = 3 x reference: radius 66 px (scale index rounding gives 2^(25/16) = 2.95, radius 65.0).
-  const std::vector<int> expected = {1, 3, 4, 8};
-  ASSERT_EQ(kept.size(), expected.size());
-  ASSERT_EQ(descriptors.rows, static_cast<int>(expected.size()));
-  for (size_t k = 0; k < expected.size(); ++k) {
-    EXPECT_EQ(kept[k].pt, keypoints[expected[k]].pt) << k;
-    // Rows follow the kept keypoints: describing a kept keypoint alone gives the same row.
-    std::vector<cv::KeyPoint> alone = {keypoints[expected[k]]};
-    cv::Mat single;
-    Freak::create()->compute(image, alone, single);
-    EXPECT_EQ(cv::norm(single.row(0), descriptors.row(static_cast<int>(k)), cv::NORM_HAMMING), 0.0) << k;
+  for (bool integer_boxes : {false, true}) {
+    FreakOptions options;
+    options.integer_boxes = integer_boxes;
+    std::vector<cv::KeyPoint> kept = keypoints;
+    cv::Mat descriptors;
+    Freak::create(options)->compute(image, kept, descriptors);
+    // Size 93 = 3 x reference: radius 66 px (scale index rounding gives 2^(25/16) = 2.95, radius 65.0). Integer
+    // boxes test the fit on the keypoint's pixel: 21.9 -> 22 and 277.1 -> 277 fit, 177.5 -> 178 does not.
+    const std::vector<int> expected = integer_boxes ? std::vector<int>{0, 1, 3, 4, 5, 8} : std::vector<int>{1, 3, 4, 8};
+    ASSERT_EQ(kept.size(), expected.size()) << integer_boxes;
+    ASSERT_EQ(descriptors.rows, static_cast<int>(expected.size()));
+    for (size_t k = 0; k < expected.size(); ++k) {
+      EXPECT_EQ(kept[k].pt, keypoints[expected[k]].pt) << k;
+      // Rows follow the kept keypoints: describing a kept keypoint alone gives the same row.
+      std::vector<cv::KeyPoint> alone = {keypoints[expected[k]]};
+      cv::Mat single;
+      Freak::create(options)->compute(image, alone, single);
+      EXPECT_EQ(cv::norm(single.row(0), descriptors.row(static_cast<int>(k)), cv::NORM_HAMMING), 0.0) << k;
+    }
+    std::vector<cv::KeyPoint> empty;
+    Freak::create(options)->compute(image, empty, descriptors);
+    EXPECT_EQ(descriptors.rows, 0);
   }
-  std::vector<cv::KeyPoint> empty;
-  Freak::create()->compute(image, empty, descriptors);
-  EXPECT_EQ(descriptors.rows, 0);
 }
 
 TEST(Freak, SizelessKeypointsTakeTheReferenceScale) {
@@ -402,9 +407,36 @@ TEST(Freak, UnitPatternGeometry) {
   for (int i = 0; i < 42; ++i) EXPECT_NEAR(unit[i].sigma, 0.5f * std::hypot(unit[i].x, unit[i].y), 1e-6f) << i;
 }
 
-// A plain re-implementation of FREAK's documented arithmetic (one box at a time, all 43 fields in both passes,
-// the comparisons one by one), against which the optimised paths (the 30-field upright pass, the AVX2 lanes) must
-// be bit-identical. Default options, keypoints of the reference size (pattern radius 22 px).
+// A plain re-implementation of FREAK's documented sub-pixel arithmetic (FreakOptions::integer_boxes = false; one
+// box at a time, all 43 fields in both passes, the comparisons one by one), against which the optimised paths (the
+// 30-field upright pass, the AVX2 lanes) must be bit-identical. Keypoints of the reference size (radius 22 px).
+// The orientation of the upright means (radians): the 45 pairs of the five outer rings, summed one by one.
+float Orientation(const float* means) {
+  float ox = 0.0f, oy = 0.0f;
+  const auto& unit = FreakPattern::UnitPattern();
+  for (int ring = 0; ring < 5; ++ring) {
+    auto add = [&](int a, int b) {
+      const float dx = unit[a].x - unit[b].x, dy = unit[a].y - unit[b].y;
+      const float norm = std::sqrt(dx * dx + dy * dy);
+      const float diff = means[a] - means[b];
+      ox += diff * (dx / norm);
+      oy += diff * (dy / norm);
+    };
+    for (int k = 0; k < 3; ++k) add(6 * ring + k, 6 * ring + k + 3);
+    for (int k = 0; k < 6; ++k) add(6 * ring + k, 6 * ring + (k + 2) % 6);
+  }
+  return std::atan2(oy, ox);
+}
+
+// The 512 comparisons one by one.
+std::vector<uint8_t> Bits(const float* means) {
+  std::vector<uint8_t> bits(Freak::kDescriptorBytes, 0);
+  for (int k = 0; k < 512; ++k) {
+    if (means[FreakPairs()[k].a] > means[FreakPairs()[k].b]) bits[k / 8] |= static_cast<uint8_t>(1u << (k % 8));
+  }
+  return bits;
+}
+
 struct ReferenceFreak {
   const cv::Mat integral;
   explicit ReferenceFreak(const cv::Mat& gray) : integral(FreakPattern::Integral(gray)) {}
@@ -437,41 +469,91 @@ struct ReferenceFreak {
   std::vector<uint8_t> Describe(const cv::Point2f& pt, float* angle_degrees) const {
     float means[FreakPattern::kNumFields];
     Means(pt.x, pt.y, 1.0f, 0.0f, means);
-    float ox = 0.0f, oy = 0.0f;
-    const auto& unit = FreakPattern::UnitPattern();
-    for (int ring = 0; ring < 5; ++ring) {
-      auto add = [&](int a, int b) {
-        const float dx = unit[a].x - unit[b].x, dy = unit[a].y - unit[b].y;
-        const float norm = std::sqrt(dx * dx + dy * dy);
-        const float diff = means[a] - means[b];
-        ox += diff * (dx / norm);
-        oy += diff * (dy / norm);
-      };
-      for (int k = 0; k < 3; ++k) add(6 * ring + k, 6 * ring + k + 3);
-      for (int k = 0; k < 6; ++k) add(6 * ring + k, 6 * ring + (k + 2) % 6);
-    }
-    const float angle = std::atan2(oy, ox);
+    const float angle = Orientation(means);
     Means(pt.x, pt.y, std::cos(angle), std::sin(angle), means);
     *angle_degrees = angle * static_cast<float>(180.0 / 3.14159265358979323846);
     if (*angle_degrees < 0.0f) *angle_degrees += 360.0f;
-    std::vector<uint8_t> bits(Freak::kDescriptorBytes, 0);
-    for (int k = 0; k < 512; ++k) {
-      if (means[FreakPairs()[k].a] > means[FreakPairs()[k].b]) bits[k / 8] |= static_cast<uint8_t>(1u << (k % 8));
-    }
-    return bits;
+    return Bits(means);
   }
 };
 
-// Every optimised path (AVX2 when the CPU has it, the portable one always) against the reference, on a real frame.
-TEST(FreakRealData, DescriptorsBitIdenticalToTheReference) {
+// The integer path's orientation: the pair sum regrouped per field (m_i times the pairs' summed directions, + for
+// a, - for b), accumulated in eight lanes over the fields 0-31 and the lanes summed as halves, quarters, pair.
+float LaneOrientation(const float* means) {
+  double wx[32] = {}, wy[32] = {};
+  const auto& unit = FreakPattern::UnitPattern();
+  for (int ring = 0; ring < 5; ++ring) {
+    auto add = [&](int a, int b) {
+      const float dx = unit[a].x - unit[b].x, dy = unit[a].y - unit[b].y;
+      const float norm = std::sqrt(dx * dx + dy * dy);
+      wx[a] += dx / norm;
+      wy[a] += dy / norm;
+      wx[b] -= dx / norm;
+      wy[b] -= dy / norm;
+    };
+    for (int k = 0; k < 3; ++k) add(6 * ring + k, 6 * ring + k + 3);
+    for (int k = 0; k < 6; ++k) add(6 * ring + k, 6 * ring + (k + 2) % 6);
+  }
+  float ax[8] = {}, ay[8] = {};
+  for (int i = 0; i < 32; ++i) {
+    ax[i % 8] += means[i] * static_cast<float>(wx[i]);
+    ay[i % 8] += means[i] * static_cast<float>(wy[i]);
+  }
+  auto reduce = [](const float* a) { return ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7])); };
+  return std::atan2(reduce(ay), reduce(ax));
+}
+
+// The integer-box arithmetic (FreakOptions::integer_boxes = true, the default) written out per keypoint: the
+// pattern turned by the nearest of 256 orientations, each box edge rounded to the pixel grid around the keypoint's
+// pixel, mean = integer sum x (1 / integer area), the orientation from LaneOrientation.
+struct IntegerReferenceFreak {
+  const cv::Mat integral;
+  explicit IntegerReferenceFreak(const cv::Mat& gray) : integral(FreakPattern::Integral(gray)) {}
+
+  void Means(int kx, int ky, int bin, float* means) const {
+    constexpr float kScalePx = 22.0f;
+    const double angle = 2.0 * 3.14159265358979323846 * bin / 256;
+    const double c = bin == 0 ? 1.0 : std::cos(angle), s = bin == 0 ? 0.0 : std::sin(angle);
+    for (int i = 0; i < FreakPattern::kNumFields; ++i) {
+      const FreakField& f = FreakPattern::UnitPattern()[i];
+      const float px = f.x * kScalePx, py = f.y * kScalePx;
+      const float half = std::max(f.sigma * kScalePx, 0.5f);
+      const double cx = c * px - s * py + 0.5, cy = s * px + c * py + 0.5;
+      const int left = kx + static_cast<int>(std::floor(cx - half + 0.5));
+      const int right = kx + static_cast<int>(std::floor(cx + half + 0.5));
+      const int top = ky + static_cast<int>(std::floor(cy - half + 0.5));
+      const int bottom = ky + static_cast<int>(std::floor(cy + half + 0.5));
+      const int sum = integral.at<int32_t>(bottom, right) - integral.at<int32_t>(bottom, left) -
+                      integral.at<int32_t>(top, right) + integral.at<int32_t>(top, left);
+      means[i] = static_cast<float>(sum) * (1.0f / static_cast<float>((right - left) * (bottom - top)));
+    }
+  }
+
+  std::vector<uint8_t> Describe(const cv::Point2f& pt, float* angle_degrees) const {
+    const int kx = static_cast<int>(std::floor(pt.x + 0.5f)), ky = static_cast<int>(std::floor(pt.y + 0.5f));
+    float means[FreakPattern::kNumFields];
+    Means(kx, ky, 0, means);
+    const float angle = LaneOrientation(means);
+    const int bin = static_cast<int>(std::floor(angle * static_cast<float>(256 / (2 * 3.14159265358979323846)) + 0.5f));
+    Means(kx, ky, (bin + 256) % 256, means);
+    *angle_degrees = angle * static_cast<float>(180.0 / 3.14159265358979323846);
+    if (*angle_degrees < 0.0f) *angle_degrees += 360.0f;
+    return Bits(means);
+  }
+};
+
+// Every optimised path (AVX2 when the CPU has it, the portable one always) against its reference, on a real frame.
+template <typename Reference>
+void ExpectBitIdenticalToReference(bool integer_boxes) {
   CFORB_DATA_ROOT_OR_SKIP(root);
   const cv::Mat image = Frame06(root, 3);
   std::vector<cv::KeyPoint> detected = DetectOrb(image, 1500);
   for (cv::KeyPoint& kp : detected) kp.size = Freak::kReferenceKeypointSize;
-  const ReferenceFreak reference(image);
+  const Reference reference(image);
   for (bool allow_avx2 : {true, false}) {
     FreakOptions options;
     options.allow_avx2 = allow_avx2;
+    options.integer_boxes = integer_boxes;
     std::vector<cv::KeyPoint> keypoints = detected;
     cv::Mat descriptors;
     Freak::create(options)->compute(image, keypoints, descriptors);
@@ -488,6 +570,14 @@ TEST(FreakRealData, DescriptorsBitIdenticalToTheReference) {
   }
 }
 
+TEST(FreakRealData, DescriptorsBitIdenticalToTheReference) {
+  ExpectBitIdenticalToReference<ReferenceFreak>(/*integer_boxes=*/false);
+}
+
+TEST(FreakRealData, IntegerBoxDescriptorsBitIdenticalToTheReference) {
+  ExpectBitIdenticalToReference<IntegerReferenceFreak>(/*integer_boxes=*/true);
+}
+
 // The AVX2 and portable paths at every pattern scale (keypoint sizes 16-124, sub-pixel positions) on a real frame.
 TEST(FreakRealData, Avx2AndPortablePathsAgreeAtEveryScale) {
   CFORB_DATA_ROOT_OR_SKIP(root);
@@ -497,17 +587,20 @@ TEST(FreakRealData, Avx2AndPortablePathsAgreeAtEveryScale) {
     const float size = 16.0f + static_cast<float>(k % 109);
     keypoints.emplace_back(cv::Point2f(70.0f + 0.37f * static_cast<float>(k % 2900), 70.0f + 0.113f * k), size);
   }
-  cv::Mat descriptors[2];
-  std::vector<cv::KeyPoint> kept[2] = {keypoints, keypoints};
-  for (int path = 0; path < 2; ++path) {
-    FreakOptions options;
-    options.allow_avx2 = path == 0;
-    Freak::create(options)->compute(image, kept[path], descriptors[path]);
+  for (bool integer_boxes : {false, true}) {
+    cv::Mat descriptors[2];
+    std::vector<cv::KeyPoint> kept[2] = {keypoints, keypoints};
+    for (int path = 0; path < 2; ++path) {
+      FreakOptions options;
+      options.allow_avx2 = path == 0;
+      options.integer_boxes = integer_boxes;
+      Freak::create(options)->compute(image, kept[path], descriptors[path]);
+    }
+    ASSERT_GT(kept[0].size(), 1000u);
+    ASSERT_EQ(kept[0].size(), kept[1].size());
+    for (size_t k = 0; k < kept[0].size(); ++k) EXPECT_EQ(kept[0][k].angle, kept[1][k].angle) << k;
+    EXPECT_EQ(cv::norm(descriptors[0], descriptors[1], cv::NORM_HAMMING), 0.0) << integer_boxes;
   }
-  ASSERT_GT(kept[0].size(), 1000u);
-  ASSERT_EQ(kept[0].size(), kept[1].size());
-  for (size_t k = 0; k < kept[0].size(); ++k) EXPECT_EQ(kept[0][k].angle, kept[1][k].angle) << k;
-  EXPECT_EQ(cv::norm(descriptors[0], descriptors[1], cv::NORM_HAMMING), 0.0);
 }
 
 }  // namespace
