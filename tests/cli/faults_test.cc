@@ -460,9 +460,10 @@ TEST_F(FaultsTest, SwappedCamerasStopWithOneLine) {
   const ToolRun run = RunTool("cforb_run", RunArgs(root, dir_ + "/out"), dir_);
   EXPECT_EQ(run.exit_code, 1) << run.err;
   const std::string error = OnlyErrorLine(run);
-  // Measured on frame 0: 325 stereo matches as given, 1043 with the images exchanged.
+  // Measured on frame 0: 295 stereo matches as given, 1040 with the images exchanged (325 / 1043 before FREAK's
+  // integer boxes).
   EXPECT_TRUE(Contains(error, "error: sequence 06 frame 0: left and right images look swapped (negative "
-                              "disparities: 325 stereo matches as given, 1043 with left and right exchanged)"))
+                              "disparities: 295 stereo matches as given, 1040 with left and right exchanged)"))
       << error;
 }
 

@@ -119,18 +119,20 @@ void ExpectAccuracy(const char* name, const StereoOdometryOptions& options, doub
 // Measured with the disparity offset self-calibrated and the detector uncapped (docs/bias.md); before both:
 // 1.236 / 1.305 / 1.176 %, with the offset only 0.748 / 0.797 / 0.719 % and 0.0200 / 0.0199 / 0.0178 deg/m.
 TEST(StereoOdometryKitti, CeresFrameToFrameAccuracy) {
-  // Measured 0.751 % / 0.0170 deg/m; issue 9's bars are 0.80 % and 0.018 deg/m.
+  // Measured 0.748 % / 0.0172 deg/m (0.751 / 0.0170 before FREAK's integer boxes, docs/results.md); issue 9's bars
+  // are 0.80 % and 0.018 deg/m.
   ExpectAccuracy("ceres", Options(SolverKind::kCeres, 0), 0.80, 0.018);
 }
 
 TEST(StereoOdometryKitti, GaussNewtonFrameToFrameAccuracy) {
-  // Measured 0.764 % / 0.0171 deg/m.
+  // Measured 0.770 % / 0.0168 deg/m (0.764 / 0.0171 before FREAK's integer boxes).
   ExpectAccuracy("gn", Options(SolverKind::kGaussNewton, 0), 0.82, 0.019);
 }
 
 TEST(StereoOdometryKitti, CeresWindowAccuracy) {
   // Measured 0.719 % / 0.0160 deg/m with the warm-started one-iteration window (issue 15) and the uncapped detector;
   // 0.717 % / 0.0160 with the cold 3-iteration window, 0.719 % / 0.0178 cold with 10 and the detector capped.
+  // With FREAK's integer boxes (docs/results.md, "Speed, third round"): 0.717 % / 0.0162 deg/m.
   ExpectAccuracy("ceres+window5", Options(SolverKind::kCeres, 5), 0.76, 0.0175);
 }
 
