@@ -11,6 +11,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -343,6 +344,31 @@ TEST(Freak, RemovesKeypointsWhosePatternLeavesTheImage) {
     std::vector<cv::KeyPoint> empty;
     Freak::create(options)->compute(image, empty, descriptors);
     EXPECT_EQ(descriptors.rows, 0);
+  }
+}
+
+// The integer-box tables are built on first use of a scale; the frontend describes the left and right images
+// on two threads with one Freak, so two threads that meet a new scale together must get what one thread gets.
+TEST(Freak, TablesBuiltOnFirstUseAgreeAcrossThreads) {
+  cv::Mat image(300, 400, CV_8U);
+  cv::randu(image, 0, 255);
+  std::vector<cv::KeyPoint> keypoints;
+  for (int k = 0; k < 200; ++k) {
+    const cv::Point2f pt(100.0f + static_cast<float>(k % 20) * 10, 100.0f + static_cast<float>(k / 20) * 10);
+    keypoints.emplace_back(pt, 31.0f + static_cast<float>(k % 3));  // sizes 31-33: pattern scales 16 and 17
+  }
+  std::vector<cv::KeyPoint> alone = keypoints;
+  cv::Mat expected;
+  Freak::create()->compute(image, alone, expected);
+  const cv::Ptr<Freak> shared = Freak::create();
+  std::vector<cv::KeyPoint> kept[2] = {keypoints, keypoints};
+  cv::Mat descriptors[2];
+  std::thread other([&] { shared->compute(image, kept[1], descriptors[1]); });
+  shared->compute(image, kept[0], descriptors[0]);
+  other.join();
+  for (int t = 0; t < 2; ++t) {
+    ASSERT_EQ(descriptors[t].rows, expected.rows);
+    EXPECT_EQ(cv::norm(descriptors[t], expected, cv::NORM_HAMMING), 0.0) << t;
   }
 }
 
