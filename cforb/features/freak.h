@@ -25,15 +25,15 @@ struct FreakOptions {
   float pattern_scale = 22.0f;
   // Octaves covered by the precomputed pattern scales, starting at half the reference size.
   int n_octaves = 4;
-  // Use the AVX2 kernels (box means four fields at a time, gathered comparisons) when the CPU has AVX2. They give
-  // bit-identical descriptors; false forces the portable path (the tests compare the two).
+  // Use the AVX2 kernels (box means four sub-pixel or eight integer boxes at a time, gathered comparisons) when the
+  // CPU has AVX2. They give bit-identical descriptors; false forces the portable path (the tests compare the two).
   bool allow_avx2 = true;
   // Boxes with integer corners from tables precomputed per pattern scale and per one of
   // FreakPattern::kOrientationBins pattern orientations, on the keypoint rounded to the pixel grid, as in the
   // authors' reference code (and OpenCV's xfeatures2d FREAK): a field's box sum is four integral loads and its
   // mean an integer sum times a precomputed reciprocal area. False: the sub-pixel form -- the exact rotated
-  // positions, bilinear integral samples at fractional box edges, about four times the instructions (measured in
-  // docs/results.md, "Speed, third round"). Default ORB/FAST keypoints of one level lie on the pixel grid anyway.
+  // positions, bilinear integral samples at fractional box edges: 10x the box-mean instructions, 2.9x the whole
+  // description's (docs/results.md, "Speed, third round"). One-level ORB/FAST keypoints lie on the pixel grid.
   bool integer_boxes = true;
 
   void Check() const;
