@@ -64,7 +64,8 @@ void BM_CeresRansacRefinePoints(benchmark::State& state) {
 }
 
 // One Refine() per frame on the K newest frames of a drive, poses perturbed as a frame-to-frame estimate would be.
-// Arg 1: 0 = DENSE_SCHUR (the default), 1 = SPARSE_SCHUR, 2 = ITERATIVE_SCHUR.
+// Arg 1: 0 = the built-in solver (the default), 1 = Ceres' SPARSE_SCHUR, 2 = Ceres' ITERATIVE_SCHUR, 3 = Ceres'
+// DENSE_SCHUR.
 void BM_SlidingWindowBA(benchmark::State& state) {
   const int window = static_cast<int>(state.range(0));
   const int solver = state.range(1);
@@ -86,6 +87,7 @@ void BM_SlidingWindowBA(benchmark::State& state) {
   options.window_size = window;
   options.use_sparse_schur = solver == 1;
   options.use_iterative_schur = solver == 2;
+  options.use_ceres = solver == 3;
   const SlidingWindowBA ba(options);
   size_t k = 0;
   double residuals = 0.0, points = 0.0;
@@ -170,6 +172,7 @@ BENCHMARK(BM_SlidingWindowBA)
     ->ArgsProduct({{2, 5, 10, 20}, {0}})
     ->Args({5, 1})
     ->Args({5, 2})
+    ->Args({5, 3})
     ->Args({20, 1})
     ->Args({20, 2})
     ->Unit(benchmark::kMillisecond);

@@ -7,6 +7,7 @@ add_library(cforb_solvers
   ransac.cc
   sliding_window_ba.cc
   stereo_geometry.cc
+  window_lm.cc
 )
 add_library(CFORB::solvers ALIAS cforb_solvers)
 set_target_properties(cforb_solvers PROPERTIES EXPORT_NAME solvers)

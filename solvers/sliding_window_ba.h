@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "solvers/stereo_rig.h"
+#include "solvers/window_lm.h"
 
 namespace cforb {
 
@@ -34,7 +35,11 @@ struct SlidingWindowOptions {
   // not at all, and the window's CPU time fell by about three quarters (docs/results.md, "Speed, issue 15").
   int max_iterations = 3;
   int min_track_frames = 2;       // a point needs at least this many frames to tie poses together
-  bool use_sparse_schur = false;  // SPARSE_SCHUR (for large windows) instead of DENSE_SCHUR
+  // Ceres' trust-region solver (DENSE_SCHUR) instead of the built-in one (SolveWindowLm, which takes the same
+  // steps to rounding at a fraction of the instructions: docs/results.md, "Speed, third round"). use_sparse_schur
+  // and use_iterative_schur imply it.
+  bool use_ceres = false;
+  bool use_sparse_schur = false;  // Ceres' SPARSE_SCHUR (for large windows) instead of DENSE_SCHUR
   // ITERATIVE_SCHUR (conjugate gradients on the reduced camera system, SCHUR_JACOBI preconditioner) instead of a
   // factorisation; wins over use_sparse_schur when both are set. Measured against DENSE_SCHUR in solvers_bench.
   bool use_iterative_schur = false;
@@ -81,6 +86,17 @@ class SlidingWindowBA {
   const SlidingWindowOptions& options() const { return options_; }
 
  private:
+  // The window as one least-squares problem: poses, the points of the tracks seen >= min_track_frames times
+  // (warm from `initial_points` or triangulated), their residuals; counts into `result`.
+  void BuildProblem(const StereoRig& rig, const std::vector<WindowFrame>& frames,
+                    const std::unordered_map<int64_t, Eigen::Vector3d>* initial_points, WindowLmProblem* problem,
+                    std::vector<int64_t>* point_track_ids, SlidingWindowResult* result) const;
+  // Refine `problem` in place; false with `failure` set when the solution is not usable.
+  bool SolveBuiltIn(const StereoRig& rig, int max_iterations, WindowLmProblem* problem, SlidingWindowResult* result,
+                    std::string* failure) const;
+  bool SolveWithCeres(const StereoRig& rig, int max_iterations, WindowLmProblem* problem,
+                      SlidingWindowResult* result, std::string* failure) const;
+
   SlidingWindowOptions options_;
 };
 
