@@ -155,6 +155,24 @@ struct Step {
   double model_cost_change = 0.0;  // -(g'delta + delta'H delta / 2), the decrease the linear model predicts
 };
 
+// The inverse of a symmetric 3x3 matrix by its cofactors; false unless it is positive definite (Sylvester: the
+// leading minors positive). Closed form because Eigen's LLT::solve(Identity) takes the general triangular-solve
+// path with packing even for 3x3: that was a tenth of the window's instructions.
+bool InvertPositiveDefinite(const Eigen::Matrix3d& m, Eigen::Matrix3d* inverse) {
+  const double c00 = m(1, 1) * m(2, 2) - m(1, 2) * m(1, 2);
+  const double c01 = m(0, 2) * m(1, 2) - m(0, 1) * m(2, 2);
+  const double c02 = m(0, 1) * m(1, 2) - m(0, 2) * m(1, 1);
+  const double det = m(0, 0) * c00 + m(0, 1) * c01 + m(0, 2) * c02;
+  if (!(m(0, 0) > 0.0 && m(0, 0) * m(1, 1) - m(0, 1) * m(0, 1) > 0.0 && det > 0.0)) return false;
+  const double c11 = m(0, 0) * m(2, 2) - m(0, 2) * m(0, 2);
+  const double c12 = m(0, 1) * m(0, 2) - m(0, 0) * m(1, 2);
+  const double c22 = m(0, 0) * m(1, 1) - m(0, 1) * m(0, 1);
+  const double inv_det = 1.0 / det;
+  *inverse << c00, c01, c02, c01, c11, c12, c02, c12, c22;
+  *inverse *= inv_det;
+  return true;
+}
+
 bool ComputeStep(const WindowLmOptions& options, const WindowLmProblem& problem, const NormalEquations& normal,
                  double radius, Step* step) {
   const int num_poses = static_cast<int>(problem.cam_from_world.size());
@@ -181,9 +199,7 @@ bool ComputeStep(const WindowLmOptions& options, const WindowLmProblem& problem,
   std::vector<Eigen::Matrix3d> v_inverse(num_points);
   std::vector<Matrix63> t(8);  // W V^-1 of the current point's residuals
   for (size_t i = 0; i < num_points; ++i) {
-    const Eigen::LLT<Eigen::Matrix3d> llt(damped(normal.v[i]));
-    if (llt.info() != Eigen::Success) return false;
-    v_inverse[i] = llt.solve(Eigen::Matrix3d::Identity());
+    if (!InvertPositiveDefinite(damped(normal.v[i]), &v_inverse[i])) return false;
     const int begin = problem.point_begin[i];
     const int end = problem.point_begin[i + 1];
     if (static_cast<int>(t.size()) < end - begin) t.resize(end - begin);
