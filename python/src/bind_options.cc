@@ -154,14 +154,14 @@ void BindSolverOptions(py::module_& m) {
   StructBinder<WO>(m, "SlidingWindowOptions", "Bundle adjustment over the last K frames.")
       .Field("window_size", &WO::window_size, "K (StereoOdometryOptions.window_size overrides it)")
       .Field("huber_delta_px", &WO::huber_delta_px, "Huber delta, px")
-      .Field("max_iterations", &WO::max_iterations, "Ceres iterations")
+      .Field("max_iterations", &WO::max_iterations, "LM iterations (cold windows)")
       .Field("min_track_frames", &WO::min_track_frames, "frames a point needs to be used")
       .Field("use_ceres", &WO::use_ceres, "Ceres' DENSE_SCHUR instead of the built-in solver")
       .Field("use_sparse_schur", &WO::use_sparse_schur, "Ceres' SPARSE_SCHUR instead of the built-in solver")
       .Field("min_disparity_px", &WO::min_disparity_px, "triangulate from the first observation above this")
-      .Field("function_tolerance", &WO::function_tolerance, "Ceres relative cost-change stop")
+      .Field("function_tolerance", &WO::function_tolerance, "relative cost-change stop (as Ceres')")
       .Field("warm_start", &WO::warm_start, "StereoOdometry passes the last window's points to the next")
-      .Field("warm_max_iterations", &WO::warm_max_iterations, "Ceres iterations when most points start warm")
+      .Field("warm_max_iterations", &WO::warm_max_iterations, "LM iterations when most points start warm")
       .KeywordInit().Finish().def("check", &WO::Check, "Raises ValueError naming a bad field.");
   using DO = DisparityOffsetOptions;
   StructBinder<DO>(m, "DisparityOffsetOptions", "Self-calibration of the rig's disparity offset (docs/bias.md).")

@@ -79,7 +79,7 @@ void ExpectSameAsCeres(const SlidingWindowOptions& options, const std::vector<Wi
               d.position_m, d.rotation, d.point_m, d.final_cost,
               std::fabs(built_in.initial_cost - ceres.initial_cost) / ceres.initial_cost);
   EXPECT_LT(built_in.final_cost, built_in.initial_cost);
-  // Rounding only: measured at most 3.1e-15 m, 1.8e-16, 1.4e-11 m and 2.3e-15 over the cases below.
+  // Rounding only: measured at most 8.0e-15 m, 1.1e-16, 9.4e-12 m and 2.8e-15 over the cases below.
   EXPECT_LT(d.position_m, 1e-9);
   EXPECT_LT(d.rotation, 1e-9);
   EXPECT_LT(d.point_m, 1e-7);
