@@ -2,7 +2,8 @@
 // Optional refinement behind the frame-to-frame solvers: bundle adjustment over the last K frames with the
 // points of the tracks they share. Stereo reprojection residuals (StereoReprojectionAnalyticCost) with Huber, the
 // oldest pose fixed for the gauge (stereo fixes the scale), Schur elimination of the points, bounded iterations;
-// points warm-started from the previous window's when the caller passes them.
+// points warm-started from the previous window's when the caller passes them. Solved by the built-in
+// SolveWindowLm (solvers/window_lm.h), or by Ceres on request (use_ceres), which takes the same steps.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
