@@ -2,6 +2,7 @@ target_sources(cforb PRIVATE
   bucketing.cc
   circular_matcher.cc
   feature_extractor.cc
+  fast9.cc
   feature_grid.cc
   orb_corners.cc
   stereo_frontend.cc

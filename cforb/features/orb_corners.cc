@@ -1,5 +1,7 @@
 #include "cforb/features/orb_corners.h"
 
+#include "cforb/features/fast9.h"
+
 #include <algorithm>
 #include <stdexcept>
 #include <string>
@@ -107,25 +109,6 @@ void HarrisResponses(const cv::Mat& image, std::vector<cv::KeyPoint>* keypoints)
   }
 }
 
-// FAST on the part of the image that can hold a kept corner: runByImageBorder drops every corner nearer than
-// `edge` to the border, and FAST's test and its non-maximum suppression at a pixel read only pixels and scores
-// within 4 px of it (the 3 px circle, the 1 px neighbours' circles), so FAST on the interior widened by a margin
-// gives the same corners, in the same raster order, with about a fifth less scanning on KITTI.
-void FastInterior(const cv::Mat& image, int threshold, int edge, std::vector<cv::KeyPoint>* keypoints) {
-  constexpr int kMargin = 8;  // > the 4 px reach, plus FAST's own 3 px border inside the region
-  const int offset = std::max(0, edge - kMargin);
-  const cv::Rect interior(offset, offset, image.cols - 2 * offset, image.rows - 2 * offset);
-  if (offset == 0 || interior.width <= 0 || interior.height <= 0) {
-    cv::FAST(image, *keypoints, threshold, true);
-    return;
-  }
-  cv::FAST(image(interior), *keypoints, threshold, true);
-  for (cv::KeyPoint& kp : *keypoints) {
-    kp.pt.x += static_cast<float>(offset);
-    kp.pt.y += static_cast<float>(offset);
-  }
-}
-
 }  // namespace
 
 void OrbCornerOptions::Check() const {
@@ -154,8 +137,8 @@ void OrbCornerDetector::detectAndCompute(cv::InputArray image_in, cv::InputArray
   if (image.empty() || image.type() != CV_8UC1) {
     throw std::invalid_argument("OrbCornerDetector::detect: image must be non-empty 8-bit grey");
   }
-  FastInterior(image, options_.fast_threshold, options_.edge_threshold, &keypoints);
-  cv::KeyPointsFilter::runByImageBorder(keypoints, image.size(), options_.edge_threshold);
+  // cv::FAST with non-maximum suppression and ORB's edge border, computed on the interior only (fast9.h).
+  DetectFast9(image, options_.fast_threshold, options_.edge_threshold, &keypoints);
   const bool capped = options_.max_features > 0;
   if (capped) cv::KeyPointsFilter::retainBest(keypoints, 2 * options_.max_features);  // FAST ranks, Harris decides
   for (cv::KeyPoint& kp : keypoints) {

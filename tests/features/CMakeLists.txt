@@ -11,5 +11,6 @@ cforb_add_test(features_frontend_synth_test SOURCES frontend_synth_test.cc LIBS 
 # Not a test: the option sweeps quoted in docs/frontend.md.
 add_executable(features_frontend_sweep frontend_sweep.cc)
 target_link_libraries(features_frontend_sweep PRIVATE cforb)
+cforb_add_test(features_fast9_test SOURCES fast9_test.cc LIBS cforb)
 cforb_add_test(features_orb_corners_test SOURCES orb_corners_test.cc LIBS cforb)
 cforb_add_test(features_worker_test SOURCES worker_test.cc LIBS cforb)

@@ -1,0 +1,88 @@
+// The vector FAST-9 kernels, written once over a few byte-vector operations and included by fast9.cc once per
+// instruction set: inside namespace sse2 with 16-byte vectors, inside namespace avx2 (under a target("avx2")
+// pragma) with 32-byte vectors. The including namespace provides V, kLanes, Load, Store, Set1, Zero, SubSat
+// (unsigned saturating a - b), Min, Max, Sub, AndNot (~a & b), EqualMask (0xff where a == b) and MoveMask.
+
+// max over the 16 arcs of 9 contiguous circle positions of min over the arc of d, per lane. The arc starting at k
+// is [k, k+8]; the arcs starting at an even k and at k - 1 share [k, k+7], so with m8 = min over [k, k+7] both
+// are min(m8, max(d[k-1], d[k+8])): 8 such terms, built from pair, quad and octet minima at even starts.
+inline V MaxArcMin(const V d[16]) {
+  V pair[8], quad[8];
+  for (int j = 0; j < 8; ++j) pair[j] = Min(d[2 * j], d[2 * j + 1]);
+  for (int j = 0; j < 8; ++j) quad[j] = Min(pair[j], pair[(j + 1) & 7]);
+  V best = Zero();
+  for (int j = 0; j < 8; ++j) {
+    const V octet = Min(quad[j], quad[(j + 2) & 7]);
+    const V ends = Max(d[(2 * j + 15) & 15], d[(2 * j + 8) & 15]);
+    best = Max(best, Min(octet, ends));
+  }
+  return best;
+}
+
+// The scores (S - 1 for a corner, 0 otherwise) of the kLanes pixels from `centre` into `out`.
+inline void ScoreBlock(const uchar* centre, const int circle[16], V threshold, uchar* out) {
+  const V v = Load(centre);
+  // Every arc of 9 holds two neighbouring compass points (circle positions 0, 4, 8, 12): where no such pair is
+  // beyond the threshold on the same side in any lane, the block holds no corner (most of the image).
+  {
+    V compass_dark[4], compass_bright[4];
+    for (int q = 0; q < 4; ++q) {
+      const V x = Load(centre + circle[4 * q]);
+      compass_dark[q] = SubSat(v, x);
+      compass_bright[q] = SubSat(x, v);
+    }
+    V best = Zero();
+    for (int q = 0; q < 4; ++q) {
+      best = Max(best, Min(compass_dark[q], compass_dark[(q + 1) & 3]));
+      best = Max(best, Min(compass_bright[q], compass_bright[(q + 1) & 3]));
+    }
+    if (MoveMask(EqualMask(SubSat(best, threshold), Zero())) == kLaneBits) {  // best <= t in every lane
+      Store(out, Zero());
+      return;
+    }
+  }
+  V darker[16], brighter[16];
+  for (int k = 0; k < 16; ++k) {
+    const V x = Load(centre + circle[k]);
+    darker[k] = SubSat(v, x);
+    brighter[k] = SubSat(x, v);
+  }
+  const V s = Max(MaxArcMin(darker), MaxArcMin(brighter));
+  const V not_corner = EqualMask(SubSat(s, threshold), Zero());  // s <= t
+  Store(out, AndNot(not_corner, Sub(s, Set1(1))));
+}
+
+// Scores of the pixels [x_begin, x_end) of the row at `row` into out[x_begin, x_end). Needs x_end - x_begin >=
+// kLanes: the last block is shifted back to end at x_end, rescoring a few pixels rather than reading past it.
+void ScoreRow(const uchar* row, const int circle[16], int x_begin, int x_end, int threshold, uchar* out) {
+  const V t = Set1(static_cast<uchar>(threshold));
+  for (int x = x_begin;;) {
+    ScoreBlock(row + x, circle, t, out + x);
+    if (x + kLanes >= x_end) break;
+    x = std::min(x + kLanes, x_end - kLanes);
+  }
+}
+
+// Bit i set where the score at x + i is > all 8 neighbours' (three score rows, each readable one byte before x and
+// kLanes after it).
+inline uint32_t LocalMaxima(const uchar* above, const uchar* here, const uchar* below, int x) {
+  V m = Max(Load(here + x - 1), Load(here + x + 1));
+  m = Max(m, Max(Load(above + x - 1), Load(above + x)));
+  m = Max(m, Max(Load(above + x + 1), Load(below + x - 1)));
+  m = Max(m, Max(Load(below + x), Load(below + x + 1)));
+  const V s = Load(here + x);
+  return ~MoveMask(EqualMask(SubSat(s, m), Zero())) & kLaneBits;  // s > m
+}
+
+// The x in [x_begin, x_end) of the local maxima of the `here` row, ascending, appended to `xs`.
+void MaximaRow(const uchar* above, const uchar* here, const uchar* below, int x_begin, int x_end,
+               std::vector<int>* xs) {
+  for (int x = x_begin; x < x_end; x += kLanes) {
+    uint32_t bits = LocalMaxima(above, here, below, x);
+    if (x_end - x < kLanes) bits &= (1u << (x_end - x)) - 1u;
+    while (bits != 0) {
+      xs->push_back(x + __builtin_ctz(bits));
+      bits &= bits - 1;
+    }
+  }
+}
