@@ -1,7 +1,6 @@
 #include "cforb/features/bucketing.h"
 
 #include <algorithm>
-#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -18,31 +17,58 @@ void BucketingOptions::Check() const {
 std::vector<int> BucketKeypoints(const std::vector<cv::KeyPoint>& keypoints, const cv::Size& image_size,
                                  const BucketingOptions& options) {
   options.Check();
-  std::vector<int> inside;
-  inside.reserve(keypoints.size());
-  for (int i = 0; i < static_cast<int>(keypoints.size()); ++i) {
-    const cv::Point2f& p = keypoints[i].pt;
-    if (p.x >= 0.f && p.y >= 0.f && p.x < image_size.width && p.y < image_size.height) inside.push_back(i);
+  const int n = static_cast<int>(keypoints.size());
+  auto inside = [&](const cv::Point2f& p) {
+    return p.x >= 0.f && p.y >= 0.f && p.x < image_size.width && p.y < image_size.height;
+  };
+  std::vector<int> kept;
+  if (options.max_per_cell == 0) {
+    kept.reserve(keypoints.size());
+    for (int i = 0; i < n; ++i) {
+      if (inside(keypoints[i].pt)) kept.push_back(i);
+    }
+    return kept;
   }
-  if (options.max_per_cell == 0) return inside;
 
-  // Strongest first, then keep a keypoint while its cell has room.
-  std::stable_sort(inside.begin(), inside.end(),
-                   [&](int a, int b) { return keypoints[a].response > keypoints[b].response; });
+  // Each cell keeps its max_per_cell strongest under the total order (response descending, index ascending): the
+  // keypoints a stable sort by response would put first. The indices are grouped by cell with a counting sort, and
+  // only a cell holding more than max_per_cell needs a selection (nth_element) -- no sort of the whole image.
   const int cols = (image_size.width + options.cell_size - 1) / options.cell_size;
   const int rows = (image_size.height + options.cell_size - 1) / options.cell_size;
-  std::vector<int> count(static_cast<size_t>(cols) * rows, 0);
-  std::vector<int> kept;
-  for (int i : inside) {
-    const int cx = static_cast<int>(keypoints[i].pt.x) / options.cell_size;
-    const int cy = static_cast<int>(keypoints[i].pt.y) / options.cell_size;
-    int& n = count[static_cast<size_t>(cy) * cols + cx];
-    if (n < options.max_per_cell) {
-      ++n;
-      kept.push_back(i);
+  std::vector<int> cell(keypoints.size(), -1);
+  std::vector<int> start(static_cast<size_t>(cols) * rows + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    const cv::Point2f& p = keypoints[i].pt;
+    if (!inside(p)) continue;
+    cell[i] = static_cast<int>(p.y) / options.cell_size * cols + static_cast<int>(p.x) / options.cell_size;
+    ++start[cell[i] + 1];
+  }
+  for (size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
+  std::vector<int> by_cell(static_cast<size_t>(start.back()));
+  {
+    std::vector<int> next(start.begin(), start.end() - 1);
+    for (int i = 0; i < n; ++i) {
+      if (cell[i] >= 0) by_cell[next[cell[i]]++] = i;
     }
   }
-  std::sort(kept.begin(), kept.end());
+  const auto stronger = [&](int a, int b) {
+    const float ra = keypoints[a].response, rb = keypoints[b].response;
+    return ra > rb || (ra == rb && a < b);
+  };
+  std::vector<char> keep(keypoints.size(), 0);
+  for (size_t c = 0; c + 1 < start.size(); ++c) {
+    const auto first = by_cell.begin() + start[c], last = by_cell.begin() + start[c + 1];
+    if (last - first > options.max_per_cell) {
+      std::nth_element(first, first + (options.max_per_cell - 1), last, stronger);
+      for (auto it = first; it != first + options.max_per_cell; ++it) keep[*it] = 1;
+    } else {
+      for (auto it = first; it != last; ++it) keep[*it] = 1;
+    }
+  }
+  kept.reserve(by_cell.size());
+  for (int i = 0; i < n; ++i) {
+    if (keep[i]) kept.push_back(i);
+  }
   return kept;
 }
 

@@ -1,5 +1,7 @@
 #include "cforb/features/bucketing.h"
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <random>
 #include <stdexcept>
@@ -76,6 +78,46 @@ TEST(BucketingTest, ZeroMaxKeepsEverythingInside) {
   BucketingOptions options;
   options.max_per_cell = 0;
   EXPECT_EQ(BucketKeypoints(keypoints, size, options).size(), 50u);
+}
+
+// The definition BucketKeypoints implements with per-cell selections: a stable sort of the inside keypoints by
+// response, then each cell keeps its first max_per_cell, returned in index order.
+std::vector<int> BucketBySortingEverything(const std::vector<cv::KeyPoint>& keypoints, const cv::Size& size,
+                                           int cell, int max_per_cell) {
+  std::vector<int> inside;
+  for (int i = 0; i < static_cast<int>(keypoints.size()); ++i) {
+    const cv::Point2f& p = keypoints[i].pt;
+    if (p.x >= 0.f && p.y >= 0.f && p.x < size.width && p.y < size.height) inside.push_back(i);
+  }
+  std::stable_sort(inside.begin(), inside.end(),
+                   [&](int a, int b) { return keypoints[a].response > keypoints[b].response; });
+  const int cols = (size.width + cell - 1) / cell;
+  std::map<int, int> count;
+  std::vector<int> kept;
+  for (int i : inside) {
+    if (count[CellOf(keypoints[i], cell, cols)]++ < max_per_cell) kept.push_back(i);
+  }
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
+TEST(BucketingTest, SameAsAStableSortOfEverythingWithTiesAndOutsiders) {
+  const cv::Size size(1241, 376);
+  auto keypoints = RandomKeypoints(6000, size, 5);
+  // Responses on 20 levels: many ties inside a cell, which must go to the lower index.
+  for (auto& k : keypoints) k.response = std::floor(k.response * 20.f);
+  keypoints.emplace_back(cv::Point2f(-0.5f, 5.f), 7.f, -1.f, 100.f);
+  keypoints.emplace_back(cv::Point2f(5.f, 376.f), 7.f, -1.f, 100.f);
+  keypoints.emplace_back(cv::Point2f(1241.f, 3.f), 7.f, -1.f, 100.f);
+  for (int cell : {1, 7, 50, 400}) {
+    for (int max_per_cell : {1, 2, 16, 32, 1000}) {
+      BucketingOptions options;
+      options.cell_size = cell;
+      options.max_per_cell = max_per_cell;
+      EXPECT_EQ(BucketKeypoints(keypoints, size, options), BucketBySortingEverything(keypoints, size, cell, max_per_cell))
+          << "cell " << cell << ", max " << max_per_cell;
+    }
+  }
 }
 
 TEST(BucketingTest, CheckRejectsBadValues) {
