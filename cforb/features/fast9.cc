@@ -20,21 +20,18 @@
 namespace cforb {
 namespace {
 
-// cv::FAST's circle of 16 (makeOffsets, fast_score.cpp), as row-step offsets; any cyclic order gives the same arcs.
-void CircleOffsets(int step, int circle[16]) {
-  static constexpr int kXY[16][2] = {{0, 3},  {1, 3},   {2, 2},   {3, 1},   {3, 0},  {3, -1},  {2, -2}, {1, -3},
-                                     {0, -3}, {-1, -3}, {-2, -2}, {-3, -1}, {-3, 0}, {-3, 1}, {-2, 2}, {-1, 3}};
-  for (int k = 0; k < 16; ++k) circle[k] = kXY[k][0] + kXY[k][1] * step;
-}
+// cv::FAST's circle of 16 (makeOffsets, fast_score.cpp) as (dx, dy); any cyclic order gives the same arcs.
+constexpr int kCircle[16][2] = {{0, 3},  {1, 3},   {2, 2},   {3, 1},   {3, 0},  {3, -1}, {2, -2}, {1, -3},
+                                {0, -3}, {-1, -3}, {-2, -2}, {-3, -1}, {-3, 0}, {-3, 1}, {-2, 2}, {-1, 3}};
 
 // ---- scalar reference -------------------------------------------------------------------------------------------
 
-int ScoreScalar(const uchar* centre, const int circle[16], int threshold) {
-  const int v = centre[0];
+int ScoreScalar(const uchar* const rows[7], int x, int threshold) {
+  const int v = rows[3][x];
   int s = 0;
   for (int sign : {1, -1}) {
     int d[16];
-    for (int k = 0; k < 16; ++k) d[k] = sign * (v - centre[circle[k]]);
+    for (int k = 0; k < 16; ++k) d[k] = sign * (v - rows[3 + kCircle[k][1]][x + kCircle[k][0]]);
     for (int start = 0; start < 16; ++start) {
       int arc_min = d[start];
       for (int k = 1; k < 9; ++k) arc_min = std::min(arc_min, d[(start + k) & 15]);
@@ -44,8 +41,8 @@ int ScoreScalar(const uchar* centre, const int circle[16], int threshold) {
   return s > threshold ? s - 1 : 0;
 }
 
-void ScoreRowScalar(const uchar* row, const int circle[16], int x_begin, int x_end, int threshold, uchar* out) {
-  for (int x = x_begin; x < x_end; ++x) out[x] = static_cast<uchar>(ScoreScalar(row + x, circle, threshold));
+void ScoreRowScalar(const uchar* const rows[7], int x_begin, int x_end, int threshold, uchar* out) {
+  for (int x = x_begin; x < x_end; ++x) out[x] = static_cast<uchar>(ScoreScalar(rows, x, threshold));
 }
 
 void MaximaRowScalar(const uchar* above, const uchar* here, const uchar* below, int x_begin, int x_end,
@@ -119,7 +116,7 @@ bool CpuHasAvx2() { return false; }
 
 // ---- the driver -------------------------------------------------------------------------------------------------
 
-using ScoreRowFn = void (*)(const uchar*, const int*, int, int, int, uchar*);
+using ScoreRowFn = void (*)(const uchar* const*, int, int, int, uchar*);
 using MaximaRowFn = void (*)(const uchar*, const uchar*, const uchar*, int, int, std::vector<int>*);
 
 struct Kernels {
@@ -182,13 +179,15 @@ void DetectFast9(const cv::Mat& image, int threshold, int border, std::vector<cv
   const ScoreRowFn score_row = score_end - score_begin >= kernels.lanes ? kernels.score_row : ScoreRowScalar;
   const MaximaRowFn maxima_row = kernels.maxima_row;
 
-  int circle[16];
-  CircleOffsets(static_cast<int>(image.step), circle);
   // Three rolling score rows, zero outside [score_begin, score_end), with room for the kernels' reads past x_end.
   const size_t stride = static_cast<size_t>(image.cols) + 2 * 32 + 2;
   std::vector<uchar> buffer(3 * stride, 0);
   auto score_line = [&](int y) { return buffer.data() + static_cast<size_t>((y - y_begin + 3) % 3) * stride; };
-  auto score = [&](int y) { score_row(image.ptr<uchar>(y), circle, score_begin, score_end, threshold, score_line(y)); };
+  auto score = [&](int y) {
+    const uchar* rows[7];
+    for (int dy = -3; dy <= 3; ++dy) rows[3 + dy] = image.ptr<uchar>(y + dy);
+    score_row(rows, score_begin, score_end, threshold, score_line(y));
+  };
 
   std::vector<int> xs;
   xs.reserve(static_cast<size_t>(x_end - x_begin));

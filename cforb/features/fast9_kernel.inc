@@ -19,45 +19,59 @@ inline V MaxArcMin(const V d[16]) {
   return best;
 }
 
-// The scores (S - 1 for a corner, 0 otherwise) of the kLanes pixels from `centre` into `out`.
-inline void ScoreBlock(const uchar* centre, const int circle[16], V threshold, uchar* out) {
-  const V v = Load(centre);
-  // Every arc of 9 holds two neighbouring compass points (circle positions 0, 4, 8, 12): where no such pair is
-  // beyond the threshold on the same side in any lane, the block holds no corner (most of the image).
-  {
-    V compass_dark[4], compass_bright[4];
-    for (int q = 0; q < 4; ++q) {
-      const V x = Load(centre + circle[4 * q]);
-      compass_dark[q] = SubSat(v, x);
-      compass_bright[q] = SubSat(x, v);
-    }
-    V best = Zero();
-    for (int q = 0; q < 4; ++q) {
-      best = Max(best, Min(compass_dark[q], compass_dark[(q + 1) & 3]));
-      best = Max(best, Min(compass_bright[q], compass_bright[(q + 1) & 3]));
-    }
-    if (MoveMask(EqualMask(SubSat(best, threshold), Zero())) == kLaneBits) {  // best <= t in every lane
-      Store(out, Zero());
-      return;
-    }
-  }
-  V darker[16], brighter[16];
+// Whether some lane of `s` is > t.
+inline bool AnyAbove(V s, V t) { return MoveMask(EqualMask(SubSat(s, t), Zero())) != kLaneBits; }
+
+// The circle's differences v - x (darker) or x - v (brighter), saturated at 0, for the kLanes pixels from x.
+inline void CircleDifferences(const uchar* const rows[7], int x, V v, bool darker, V d[16]) {
   for (int k = 0; k < 16; ++k) {
-    const V x = Load(centre + circle[k]);
-    darker[k] = SubSat(v, x);
-    brighter[k] = SubSat(x, v);
+    const V p = Load(rows[3 + kCircle[k][1]] + x + kCircle[k][0]);
+    d[k] = darker ? SubSat(v, p) : SubSat(p, v);
   }
-  const V s = Max(MaxArcMin(darker), MaxArcMin(brighter));
-  const V not_corner = EqualMask(SubSat(s, threshold), Zero());  // s <= t
-  Store(out, AndNot(not_corner, Sub(s, Set1(1))));
 }
 
-// Scores of the pixels [x_begin, x_end) of the row at `row` into out[x_begin, x_end). Needs x_end - x_begin >=
+// The scores (S - 1 for a corner, 0 otherwise) of the kLanes pixels from column x into out + x; rows[3 + dy] is
+// the image row dy below the scored one (one base pointer per row, so each circle load is base + x + constant).
+inline void ScoreBlock(const uchar* const rows[7], int x, V threshold, uchar* out) {
+  const V v = Load(rows[3] + x);
+  // Every arc of 9 holds two neighbouring compass points (circle positions 0, 4, 8, 12). Where no lane has such a
+  // pair beyond the threshold on one side, no lane has a corner on that side, and its arcs are not computed:
+  // they could only raise S in lanes where S stays <= t, which score 0 either way.
+  V compass_dark[4], compass_bright[4];
+  for (int q = 0; q < 4; ++q) {
+    const V p = Load(rows[3 + kCircle[4 * q][1]] + x + kCircle[4 * q][0]);
+    compass_dark[q] = SubSat(v, p);
+    compass_bright[q] = SubSat(p, v);
+  }
+  V pairs_dark = Zero(), pairs_bright = Zero();
+  for (int q = 0; q < 4; ++q) {
+    pairs_dark = Max(pairs_dark, Min(compass_dark[q], compass_dark[(q + 1) & 3]));
+    pairs_bright = Max(pairs_bright, Min(compass_bright[q], compass_bright[(q + 1) & 3]));
+  }
+  const bool dark = AnyAbove(pairs_dark, threshold), bright = AnyAbove(pairs_bright, threshold);
+  if (!dark && !bright) {  // most blocks of an image
+    Store(out + x, Zero());
+    return;
+  }
+  V s = Zero(), d[16];
+  if (dark) {
+    CircleDifferences(rows, x, v, true, d);
+    s = MaxArcMin(d);
+  }
+  if (bright) {
+    CircleDifferences(rows, x, v, false, d);
+    s = Max(s, MaxArcMin(d));
+  }
+  const V not_corner = EqualMask(SubSat(s, threshold), Zero());  // s <= t
+  Store(out + x, AndNot(not_corner, Sub(s, Set1(1))));
+}
+
+// Scores of the pixels [x_begin, x_end) of the row rows[3] into out[x_begin, x_end). Needs x_end - x_begin >=
 // kLanes: the last block is shifted back to end at x_end, rescoring a few pixels rather than reading past it.
-void ScoreRow(const uchar* row, const int circle[16], int x_begin, int x_end, int threshold, uchar* out) {
+void ScoreRow(const uchar* const rows[7], int x_begin, int x_end, int threshold, uchar* out) {
   const V t = Set1(static_cast<uchar>(threshold));
   for (int x = x_begin;;) {
-    ScoreBlock(row + x, circle, t, out + x);
+    ScoreBlock(rows, x, t, out);
     if (x + kLanes >= x_end) break;
     x = std::min(x + kLanes, x_end - kLanes);
   }
@@ -78,6 +92,7 @@ inline uint32_t LocalMaxima(const uchar* above, const uchar* here, const uchar* 
 void MaximaRow(const uchar* above, const uchar* here, const uchar* below, int x_begin, int x_end,
                std::vector<int>* xs) {
   for (int x = x_begin; x < x_end; x += kLanes) {
+    if (MoveMask(EqualMask(Load(here + x), Zero())) == kLaneBits) continue;  // no corner in this block
     uint32_t bits = LocalMaxima(above, here, below, x);
     if (x_end - x < kLanes) bits &= (1u << (x_end - x)) - 1u;
     while (bits != 0) {
