@@ -17,6 +17,9 @@ struct OrbCornerOptions {
   int fast_threshold = 20;
   int edge_threshold = 31;  // px; >= kMinEdgeThreshold so that the Harris block never reads outside the image
   int patch_size = 31;      // written to KeyPoint::size, as cv::ORB does
+  // FAST and the Harris sums use AVX2 when the CPU has it; false forces the SSE2 / portable paths (the same
+  // keypoints: the tests compare both against cv::ORB).
+  bool allow_avx2 = true;
 
   static constexpr int kMinEdgeThreshold = 4;  // Harris half-block 3 + the 3x3 gradient's 1
   void Check() const;

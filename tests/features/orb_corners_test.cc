@@ -32,9 +32,7 @@ std::vector<cv::KeyPoint> DetectWithCorners(const cv::Mat& image, const OrbCorne
   return keypoints;
 }
 
-void ExpectSameAsOrb(const cv::Mat& image, const OrbCornerOptions& options) {
-  const std::vector<cv::KeyPoint> orb = DetectWithOrb(image, options);
-  const std::vector<cv::KeyPoint> ours = DetectWithCorners(image, options);
+void ExpectSame(const std::vector<cv::KeyPoint>& orb, const std::vector<cv::KeyPoint>& ours) {
   ASSERT_EQ(ours.size(), orb.size());
   int differing = 0;
   for (size_t i = 0; i < orb.size(); ++i) {
@@ -44,6 +42,17 @@ void ExpectSameAsOrb(const cv::Mat& image, const OrbCornerOptions& options) {
     EXPECT_EQ(ours[i].angle, -1.0f);
   }
   EXPECT_EQ(differing, 0) << "of " << orb.size();
+}
+
+// With AVX2 (where the CPU has it) and with the SSE2 / portable paths forced.
+void ExpectSameAsOrb(const cv::Mat& image, const OrbCornerOptions& options) {
+  const std::vector<cv::KeyPoint> orb = DetectWithOrb(image, options);
+  for (bool allow_avx2 : {true, false}) {
+    SCOPED_TRACE(allow_avx2 ? "AVX2 allowed" : "AVX2 not allowed");
+    OrbCornerOptions with = options;
+    with.allow_avx2 = allow_avx2;
+    ExpectSame(orb, DetectWithCorners(image, with));
+  }
 }
 
 // Blurred uniform noise: thousands of FAST corners, more than max_features, so both cuts are exercised.
