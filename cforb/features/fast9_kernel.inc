@@ -32,7 +32,8 @@ inline void CircleDifferences(const uchar* const rows[7], int x, V v, bool darke
 
 // The scores (S - 1 for a corner, 0 otherwise) of the kLanes pixels from column x into out + x; rows[3 + dy] is
 // the image row dy below the scored one (one base pointer per row, so each circle load is base + x + constant).
-inline void ScoreBlock(const uchar* const rows[7], int x, V threshold, uchar* out) {
+// Inlined into ScoreRow's loop, so the row pointers stay in registers across blocks.
+__attribute__((always_inline)) inline void ScoreBlock(const uchar* const rows[7], int x, V threshold, uchar* out) {
   const V v = Load(rows[3] + x);
   // Every arc of 9 holds two neighbouring compass points (circle positions 0, 4, 8, 12). Where no lane has such a
   // pair beyond the threshold on one side, no lane has a corner on that side, and its arcs are not computed:
@@ -68,8 +69,9 @@ inline void ScoreBlock(const uchar* const rows[7], int x, V threshold, uchar* ou
 
 // Scores of the pixels [x_begin, x_end) of the row rows[3] into out[x_begin, x_end). Needs x_end - x_begin >=
 // kLanes: the last block is shifted back to end at x_end, rescoring a few pixels rather than reading past it.
-void ScoreRow(const uchar* const rows[7], int x_begin, int x_end, int threshold, uchar* out) {
+void ScoreRow(const uchar* const rows_in[7], int x_begin, int x_end, int threshold, uchar* out) {
   const V t = Set1(static_cast<uchar>(threshold));
+  const uchar* const rows[7] = {rows_in[0], rows_in[1], rows_in[2], rows_in[3], rows_in[4], rows_in[5], rows_in[6]};
   for (int x = x_begin;;) {
     ScoreBlock(rows, x, t, out);
     if (x + kLanes >= x_end) break;
