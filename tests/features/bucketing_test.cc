@@ -105,7 +105,9 @@ TEST(BucketingTest, SameAsAStableSortOfEverythingWithTiesAndOutsiders) {
   const cv::Size size(1241, 376);
   auto keypoints = RandomKeypoints(6000, size, 5);
   // Responses on 20 levels: many ties inside a cell, which must go to the lower index.
-  for (auto& k : keypoints) k.response = std::floor(k.response * 20.f);
+  // Negative responses (Harris' can be) and both zeros, which compare equal.
+  for (auto& k : keypoints) k.response = std::floor(k.response * 20.f) - 8.f;
+  for (size_t i = 0; i < keypoints.size(); i += 7) keypoints[i].response = i % 2 == 0 ? -0.f : 0.f;
   keypoints.emplace_back(cv::Point2f(-0.5f, 5.f), 7.f, -1.f, 100.f);
   keypoints.emplace_back(cv::Point2f(5.f, 376.f), 7.f, -1.f, 100.f);
   keypoints.emplace_back(cv::Point2f(1241.f, 3.f), 7.f, -1.f, 100.f);
