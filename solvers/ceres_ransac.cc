@@ -61,19 +61,20 @@ CeresRefinement RefineWithCeres(const StereoRig& rig, const Correspondences& cor
   bool any_point_free = false;
   for (int i : inliers) {
     const StereoCorrespondence& c = correspondences[i];
+    if (!(options.refine_points && HasPreviousObservations(rig, c))) {
+      problem.AddResidualBlock(StereoReprojectionPoseCost::Create(rig, c.point_in_prev, c.left_in_cur, c.right_in_cur),
+                               &huber, pose.data());
+      continue;
+    }
     points.push_back(c.point_in_prev);
     double* point = points.back().data();
     problem.AddResidualBlock(StereoReprojectionCost::Create(rig, c.left_in_cur, c.right_in_cur), &huber, pose.data(),
                              point);
-    if (options.refine_points && HasPreviousObservations(rig, c)) {
-      // Two-view stereo bundle adjustment: the point's depth noise is the largest error on the translation,
-      // so let its previous observations hold it instead of trusting the triangulation.
-      problem.AddResidualBlock(StereoReprojectionCost::Create(rig, c.left_in_prev, c.right_in_prev), &huber,
-                               identity.data(), point);
-      any_point_free = true;
-    } else {
-      problem.SetParameterBlockConstant(point);
-    }
+    // Two-view stereo bundle adjustment: the point's depth noise is the largest error on the translation,
+    // so let its previous observations hold it instead of trusting the triangulation.
+    problem.AddResidualBlock(StereoReprojectionCost::Create(rig, c.left_in_prev, c.right_in_prev), &huber,
+                             identity.data(), point);
+    any_point_free = true;
   }
   problem.SetManifold(pose.data(), &pose_manifold);
   if (problem.HasParameterBlock(identity.data())) problem.SetParameterBlockConstant(identity.data());

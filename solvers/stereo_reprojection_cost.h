@@ -1,6 +1,6 @@
 #pragma once
-// The stereo reprojection cost of CeresRansac (pose = cur_from_prev, point = point_in_prev, constant unless
-// refine_points), autodiff, and its analytic twin for SlidingWindowBA (pose = cam_from_world, point =
+// The stereo reprojection cost of CeresRansac (pose = cur_from_prev, point = point_in_prev, a parameter only with
+// refine_points; StereoReprojectionPoseCost holds it fixed), autodiff, and its analytic twin for SlidingWindowBA (pose = cam_from_world, point =
 // point_in_world): 4 residuals (u_l, v_l, u_r, v_r) in pixels, predicted minus observed.
 #include <ceres/autodiff_cost_function.h>
 #include <ceres/manifold.h>
@@ -54,6 +54,33 @@ class StereoReprojectionCost {
   StereoRig rig_;
   Eigen::Vector2d left_;
   Eigen::Vector2d right_;
+};
+
+// StereoReprojectionCost with the point held fixed (CeresRansac's inliers, unless refine_points): the pose is the
+// only parameter block, so the jets are 7 wide instead of 10 and Ceres keeps one parameter block instead of one
+// constant block per point. The pose Jacobian is the same arithmetic, so the results are the same to the bit.
+class StereoReprojectionPoseCost {
+ public:
+  StereoReprojectionPoseCost(const StereoRig& rig, const Eigen::Vector3d& point, const Eigen::Vector2d& left,
+                             const Eigen::Vector2d& right)
+      : cost_(rig, left, right), point_(point) {}
+
+  template <typename T>
+  bool operator()(const T* cam_from_world, T* residuals) const {
+    const T point[3] = {T(point_.x()), T(point_.y()), T(point_.z())};
+    return cost_(cam_from_world, point, residuals);
+  }
+
+  static ceres::CostFunction* Create(const StereoRig& rig, const Eigen::Vector3d& point, const Eigen::Vector2d& left,
+                                     const Eigen::Vector2d& right) {
+    return new ceres::AutoDiffCostFunction<StereoReprojectionPoseCost, StereoReprojectionCost::kNumResiduals,
+                                           StereoReprojectionCost::kPoseSize>(
+        new StereoReprojectionPoseCost(rig, point, left, right));
+  }
+
+ private:
+  StereoReprojectionCost cost_;
+  Eigen::Vector3d point_;
 };
 
 // The same residual as StereoReprojectionCost<4, 7, 3> with hand-written Jacobians, for SlidingWindowBA, which
