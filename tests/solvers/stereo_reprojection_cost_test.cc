@@ -75,5 +75,26 @@ TEST(StereoReprojectionAnalyticCostTest, RefusesPointsBehindTheCamera) {
   EXPECT_FALSE(EvaluateCost(*analytic, pose.data(), point, residuals, d_pose, d_point));
 }
 
+// The fixed-point cost of CeresRansac gives the two-block cost's residuals and pose Jacobian to the bit.
+TEST(StereoReprojectionPoseCostTest, IsTheTwoBlockCostWithThePointFixed) {
+  const StereoRig rig = KittiLikeRig();
+  const Eigen::Isometry3d cur_from_prev =
+      Eigen::Translation3d(0.02, -0.01, -1.1) * Eigen::AngleAxisd(0.01, Eigen::Vector3d(0.1, 1.0, 0.05).normalized());
+  const std::array<double, 7> pose = PoseToParameters(cur_from_prev);
+  const Eigen::Vector3d point(-3.0, 1.2, 17.0);
+  const Eigen::Vector2d left(470.3, 240.8), right(449.1, 240.8);
+  const std::unique_ptr<ceres::CostFunction> both(StereoReprojectionCost::Create(rig, left, right));
+  const std::unique_ptr<ceres::CostFunction> fixed(StereoReprojectionPoseCost::Create(rig, point, left, right));
+  ASSERT_EQ(fixed->parameter_block_sizes(), std::vector<int32_t>{7});
+  double r_both[4], r_fixed[4], jp_both[28], jp_fixed[28], jx[12];
+  ASSERT_TRUE(EvaluateCost(*both, pose.data(), point.data(), r_both, jp_both, jx));
+  const double* parameters[1] = {pose.data()};
+  double* jacobians[1] = {jp_fixed};
+  ASSERT_TRUE(fixed->Evaluate(parameters, r_fixed, jacobians));
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(r_fixed[i], r_both[i]) << i;
+  for (int i = 0; i < 28; ++i) EXPECT_EQ(jp_fixed[i], jp_both[i]) << i;
+  EXPECT_GT(std::abs(r_both[0]) + std::abs(r_both[2]), 1.0);  // a real residual, not an exact observation
+}
+
 }  // namespace
 }  // namespace cforb
