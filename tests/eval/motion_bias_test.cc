@@ -189,12 +189,13 @@ TEST(MotionBiasKitti, Gray06StepFromTheTrueMotion) {
   const MotionInfluence after = MeasureFrontendBias(*sequence, FrontendOptions(), options).influence;
   std::printf("[motion_bias] KITTI 06 roll step, capped %.2f, uncapped %.2f mdeg per frame pair\n", before.total.z(),
               after.total.z());
-  // Measured -7.80 and -3.55 (the trackers' own roll errors: -9.15 and -4.60, scripts/frame_errors.py).
+  // Measured -8.79 and -4.21 with FREAK's integer boxes (-7.80 and -3.55 with the sub-pixel boxes of before; the
+  // trackers' own roll errors then: -9.15 and -4.60, scripts/frame_errors.py).
   EXPECT_LT(before.total.z(), -6.5);
   EXPECT_GT(after.total.z(), -4.5);
   // The sideways and vertical translation the matches pull towards at the true motion, either detector: the
   // per-frame translation error that every CFORB config shares (docs/bias.md, "What the rest of t_err is").
-  // Measured (-5.63, 3.06) capped and (-5.03, 3.70) mm uncapped.
+  // Measured (-5.83, 3.15) capped and (-5.28, 3.68) mm uncapped (sub-pixel FREAK boxes: (-5.63, 3.06), (-5.03, 3.70)).
   std::printf("[motion_bias] KITTI 06 translation step, uncapped %.2f %.2f %.2f mm per frame pair\n",
               after.translation_mm.x(), after.translation_mm.y(), after.translation_mm.z());
   for (const MotionInfluence* influence : {&before, &after}) {
