@@ -82,6 +82,7 @@ CeresRefinement RefineWithCeres(const StereoRig& rig, const Correspondences& cor
   solver_options.linear_solver_type = any_point_free ? ceres::DENSE_SCHUR : ceres::DENSE_QR;
   solver_options.num_threads = 1;
   solver_options.max_num_iterations = options.solver_iterations;
+  solver_options.function_tolerance = options.function_tolerance;
   solver_options.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
@@ -102,6 +103,7 @@ void CeresRansacOptions::Check() const {
   Require(minimal_gn_iterations >= 0, "minimal_gn_iterations must be >= 0");
   Require(huber_delta_px > 0.0, "huber_delta_px must be > 0");
   Require(solver_iterations >= 1, "solver_iterations must be >= 1");
+  Require(function_tolerance > 0.0 && function_tolerance < 1.0, "function_tolerance must be in (0, 1)");
 }
 
 CeresRansac::CeresRansac(const CeresRansacOptions& options) : options_(options) { options_.Check(); }

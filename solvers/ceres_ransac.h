@@ -33,6 +33,11 @@ struct CeresRansacOptions {
   // their quadratic weight and mismatches that slip under theta lose it.
   double huber_delta_px = 1.0;
   int solver_iterations = 10;
+  // Ceres' relative cost-change stop for the refinement. 1e-4, not Ceres' 1e-6: the refinement starts from the
+  // local optimisation's Gauss-Newton pose and took 4-6 steps to reach 1e-6 on KITTI 06; at 1e-4 CeresRansac::Solve
+  // costs 31 % fewer instructions (9.4 -> 6.5 M per frame) and every shared clip's t_err moved by at most 0.03
+  // points, the synthetic streets by at most 0.003 (docs/results.md, "Speed, third round: the RANSAC refinement").
+  double function_tolerance = 1e-4;
   // Refine the inliers' points too, with their previous-frame observations (when the correspondences carry
   // the ones the points were triangulated from): two-view stereo BA, DENSE_SCHUR. 29 % lower translation
   // rms on the synthetic test (4.10 -> 2.93 mm) but several times the time (docs/solvers.md), so off: the points are

@@ -119,8 +119,8 @@ void ExpectAccuracy(const char* name, const StereoOdometryOptions& options, doub
 // Measured with the disparity offset self-calibrated and the detector uncapped (docs/bias.md); before both:
 // 1.236 / 1.305 / 1.176 %, with the offset only 0.748 / 0.797 / 0.719 % and 0.0200 / 0.0199 / 0.0178 deg/m.
 TEST(StereoOdometryKitti, CeresFrameToFrameAccuracy) {
-  // Measured 0.748 % / 0.0172 deg/m (0.751 / 0.0170 before FREAK's integer boxes, docs/results.md); issue 9's bars
-  // are 0.80 % and 0.018 deg/m.
+  // Measured 0.749 % / 0.0172 deg/m (0.748 with Ceres' default stop, 0.751 / 0.0170 before FREAK's integer boxes,
+  // docs/results.md); issue 9's bars are 0.80 % and 0.018 deg/m.
   ExpectAccuracy("ceres", Options(SolverKind::kCeres, 0), 0.80, 0.018);
 }
 
@@ -158,13 +158,15 @@ void ExpectPathRatio(const KittiClip& clip, const char* name, double offset_lo, 
 
 TEST(StereoOdometryKitti, DisparityOffsetRemovesTheOverestimateOnGray06) {
   CFORB_DATA_ROOT_OR_SKIP(root);
-  // Measured: offset 0.2815 px, ratio 0.9992; uncorrected 1.0089. Issue 9's bar is [0.997, 1.004].
+  // Measured: offset 0.266 px, ratio 1.0000; uncorrected 1.0073 (0.2815 / 0.9992 / 1.0089 before issue 15's third
+  // round). Issue 9's bar is [0.997, 1.004].
   ExpectPathRatio(Kitti06(root), "KITTI 06 gray", 0.15, 0.35, 0.997, 1.004, 1.006);
 }
 
 TEST(StereoOdometryKitti, DisparityOffsetRemovesTheOverestimateOnColour04) {
   CFORB_DATA_ROOT_OR_SKIP(root);
-  // The colour pair of 04 (10 frames, 1.3 m per frame): measured offset 0.682 px, ratio 1.0032; uncorrected 1.0340.
+  // The colour pair of 04 (10 frames, 1.3 m per frame): measured offset 0.661 px, ratio 1.0044; uncorrected 1.0341
+  // (0.682 / 1.0032 / 1.0340 before issue 15's third round).
   ExpectPathRatio(LoadClip(root + "/kitti_color", "04", KittiCamera::kColor), "KITTI 04 colour", 0.45, 0.85, 0.99,
                   1.01, 1.025);
 }

@@ -71,8 +71,9 @@ class KittiTest(unittest.TestCase):
         self.assertAlmostEqual(ours.r_err_deg_per_m, report["r_err_deg_per_m"], delta=1e-9 * ours.r_err_deg_per_m)
         from_files = cforb.evaluate_kitti_files(gt_path, est_path, lengths=LENGTHS, step=1)
         self.assertEqual(from_files.t_err_percent, ours.t_err_percent)
-        # docs/results.md ("Speed, third round"): 0.748 % and 0.0172 deg/m for this clip and configuration.
-        self.assertAlmostEqual(ours.t_err_percent, 0.748, delta=0.0005)
+        # docs/results.md ("Speed, third round: the RANSAC refinement"): 0.7488 % and 0.0172 deg/m for this clip and
+        # configuration.
+        self.assertAlmostEqual(ours.t_err_percent, 0.7488, delta=0.0005)
         self.assertAlmostEqual(ours.r_err_deg_per_m, 0.0172, delta=0.00005)
         self.assertEqual([b.key for b in ours.per_length], LENGTHS)
 

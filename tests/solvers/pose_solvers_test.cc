@@ -245,6 +245,9 @@ TEST(OptionsTest, CheckRejectsBadValues) {
   ceres = CeresRansacOptions();
   ceres.inlier_threshold_px2 = -1.0;
   EXPECT_THROW(ceres.Check(), std::invalid_argument);
+  ceres = CeresRansacOptions();
+  ceres.function_tolerance = 0.0;
+  EXPECT_THROW(ceres.Check(), std::invalid_argument);
   EXPECT_NO_THROW(CeresRansacOptions().Check());
   EXPECT_NO_THROW(GaussNewtonRansacOptions().Check());
 }
