@@ -32,7 +32,8 @@ TEST(HardStreetGuard, OfficialLengthsStayAccurate) {
   const double t_err = JsonNumber(summary, "t_err_percent");
   const double r_err = JsonNumber(summary, "r_err_deg_per_m");
   std::printf("[hard_street] t_err %.3f %%  r_err %.5f deg/m\n", t_err, r_err);
-  // Measured 0.170 % / 0.0008 deg/m (docs/bias.md); with --disparity_offset=0 the same run gives 2.253 % / 0.0048 deg/m.
+  // Measured 0.139 % / 0.0007 deg/m (docs/results.md, 2026-12-15; 0.170 % / 0.0008 with the capped detector,
+  // docs/bias.md); with --disparity_offset=0 the same run gave 2.253 % / 0.0048 deg/m.
   EXPECT_GT(t_err, 0.0);
   EXPECT_LT(t_err, 0.25);
   EXPECT_LT(r_err, 0.0015);
