@@ -28,7 +28,12 @@ EVAL = os.path.join(TOOLS, "cforb_eval")
 
 
 def load(path):
-    rows = np.loadtxt(path)
+    try:
+        rows = np.loadtxt(path, ndmin=2)
+    except (OSError, ValueError) as e:
+        sys.exit(f"error: {path}: cannot read KITTI poses ({e})")
+    if rows.shape[1] != 12:
+        sys.exit(f"error: {path}: {rows.shape[1]} numbers per row, KITTI poses have 12")
     poses = np.tile(np.eye(4), (len(rows), 1, 1))
     poses[:, :3, :] = rows.reshape(-1, 3, 4)
     return poses
@@ -67,7 +72,7 @@ def main(argv):
     print("|---|---:|---:|")
     with tempfile.TemporaryDirectory() as tmp:
         for path in estimates:
-            count = len(np.loadtxt(path))
+            count = len(load(path))
             gt_file = os.path.join(tmp, "gt.txt")
             save(gt_file, rotated[:count])
             out = subprocess.run([EVAL, "--gt=" + gt_file, "--est=" + path, "--lengths=" + options["lengths"],

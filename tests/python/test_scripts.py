@@ -27,12 +27,29 @@ def write_poses(path, poses):
 
 
 class RotatedFrameEvalTest(unittest.TestCase):
-    def run_script(self, *args):
+    def run_raw(self, *args):
         script = os.path.join(cforb_testing.source_dir(), "scripts", "rotated_frame_eval.py")
         env = dict(os.environ, CFORB_TOOLS_DIR=os.path.dirname(cforb_testing.tool("cforb_eval")))
-        out = subprocess.run([sys.executable, script, *args], capture_output=True, text=True, env=env)
+        return subprocess.run([sys.executable, script, *args], capture_output=True, text=True, env=env)
+
+    def run_script(self, *args):
+        out = self.run_raw(*args)
         self.assertEqual(out.returncode, 0, out.stderr)
         return [float(line.split("|")[2]) for line in out.stdout.splitlines()[2:]]
+
+    def test_a_missing_or_malformed_file_is_one_error_line(self):
+        tmp = cforb_testing.temp_dir("rotated_frame_bad")
+        gt, short = os.path.join(tmp, "gt.txt"), os.path.join(tmp, "short.txt")
+        write_poses(gt, curve_poses(5))
+        with open(short, "w") as f:
+            f.write("1 2 3\n")
+        for est, what in ((os.path.join(tmp, "missing.txt"), "cannot read"), (short, "3 numbers per row")):
+            out = self.run_raw(gt, "0", "0", est)
+            self.assertEqual(out.returncode, 1, out.stderr)
+            lines = out.stderr.strip().splitlines()
+            self.assertEqual(len(lines), 1, out.stderr)
+            self.assertTrue(lines[0].startswith("error: " + est), lines[0])
+            self.assertIn(what, lines[0])
 
     def test_an_estimate_in_the_rotated_frame_scores_zero_only_against_that_frame(self):
         tmp = cforb_testing.temp_dir("rotated_frame")
