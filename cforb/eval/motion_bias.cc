@@ -241,8 +241,8 @@ std::string MotionInfluence::Markdown() const {
      << " px applied): rotation pitch " << Cell(total.x(), 2) << ", yaw " << Cell(total.y(), 2) << ", roll "
      << Cell(total.z(), 2) << " mdeg per frame pair; translation x, y, z " << Cell(translation_mm.x(), 2) << ", "
      << Cell(translation_mm.y(), 2) << ", " << Cell(translation_mm.z(), 2)
-     << " mm per frame pair (camera axes: x right, y down, z forward); the rotation split over the current left image (" << rows << " x " << columns
-     << " cells, matches per frame pair in brackets)\n\n";
+     << " mm per frame pair (camera axes: x right, y down, z forward); the rotation split over the current left "
+     << "image (" << rows << " x " << columns << " cells, matches per frame pair in brackets)\n\n";
   const char* axes[3] = {"pitch", "yaw", "roll"};
   for (int axis = 0; axis < 3; ++axis) {
     md << "| " << axes[axis] << " |";

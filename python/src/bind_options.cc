@@ -148,6 +148,7 @@ void BindSolverOptions(py::module_& m) {
       .Field("local_optimization", &CRO::local_optimization, "GN on the best hypothesis' inliers, then re-select")
       .Field("huber_delta_px", &CRO::huber_delta_px, "Huber delta, px")
       .Field("solver_iterations", &CRO::solver_iterations, "Ceres iterations")
+      .Field("function_tolerance", &CRO::function_tolerance, "Ceres' relative cost-change stop of the refinement")
       .Field("refine_points", &CRO::refine_points, "refine the inliers' points too (two-view stereo BA)")
       .KeywordInit().Finish().def("check", &CRO::Check, "Raises ValueError naming a bad field.");
   using WO = SlidingWindowOptions;
