@@ -14,6 +14,26 @@ namespace cforb {
 using Vector4d = Eigen::Matrix<double, 4, 1>;
 using Matrix46d = Eigen::Matrix<double, 4, 6>;
 
+// [v]_x, the cross-product matrix: [v]_x w = v x w.
+inline Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d s;
+  s << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return s;
+}
+
+// d (u_l, v, u_r) / d point_in_cam of the rectified stereo projection: the three distinct rows of the Jacobian of
+// the 4-vector reprojection residual (its v_r row is the v_l row). For StereoReprojectionAnalyticCost and the
+// window's solver, which differentiate the same residual.
+inline Eigen::Matrix3d StereoProjectionRows(const StereoRig& rig, const Eigen::Vector3d& point_in_cam) {
+  const double inv_z = 1.0 / point_in_cam.z();
+  const double fz = rig.f * inv_z;
+  Eigen::Matrix3d rows;
+  rows << fz, 0.0, -fz * point_in_cam.x() * inv_z,  //
+      0.0, fz, -fz * point_in_cam.y() * inv_z,      //
+      fz, 0.0, -fz * (point_in_cam.x() - rig.baseline) * inv_z;
+  return rows;
+}
+
 // Point in the left camera from a rectified stereo observation; false when the disparity is not positive
 // (the point would be at infinity or behind the rig).
 bool TriangulateStereo(const StereoRig& rig, const Eigen::Vector2d& left, const Eigen::Vector2d& right,

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "solvers/stereo_geometry.h"
 #include "solvers/stereo_rig.h"
 
 namespace cforb {
@@ -111,11 +112,7 @@ class StereoReprojectionAnalyticCost : public ceres::SizedCostFunction<4, 7, 3> 
     residuals[2] = fz * (x.x() - rig_.baseline) + rig_.cu - right_.x();
     residuals[3] = fz * x.y() + rig_.cv - right_.y();
     if (jacobians == nullptr) return true;
-    // d(residual)/d(x): rows u_l, v, u_r (v_r = v_l).
-    Eigen::Matrix<double, 3, 3> d_proj;
-    d_proj << fz, 0.0, -fz * x.x() * inv_z,  //
-        0.0, fz, -fz * x.y() * inv_z,        //
-        fz, 0.0, -fz * (x.x() - rig_.baseline) * inv_z;
+    const Eigen::Matrix3d d_proj = StereoProjectionRows(rig_, x);
     if (jacobians[0] != nullptr) {
       // d x / d u = 2 w d(u x p)/du + 2 d(u x c)/du = -2 w [p]x - 2 [c]x - 2 [u]x [p]x;  d x / d w = 2 c;  d x / dt = I.
       Eigen::Matrix<double, 3, 7> d_pose;
@@ -147,11 +144,6 @@ class StereoReprojectionAnalyticCost : public ceres::SizedCostFunction<4, 7, 3> 
       out[2 * kCols + j] = rows(2, j);
       out[3 * kCols + j] = rows(1, j);
     }
-  }
-  static Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
-    Eigen::Matrix3d s;
-    s << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-    return s;
   }
 
   StereoRig rig_;

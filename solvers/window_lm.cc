@@ -7,6 +7,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "solvers/stereo_geometry.h"
+
 namespace cforb {
 namespace {
 
@@ -116,13 +118,7 @@ bool Linearise(const StereoRig& rig, double huber_delta, const std::vector<Pose>
       double rho, weight;
       Huber(e.squaredNorm(), huber_delta, &rho, &weight);
       sum += 0.5 * rho;
-      // d(u_l, v, u_r) / d x, as in StereoReprojectionAnalyticCost.
-      const double inv_z = 1.0 / x.z();
-      const double fz = rig.f * inv_z;
-      Eigen::Matrix3d d_proj;
-      d_proj << fz, 0.0, -fz * x.x() * inv_z,  //
-          0.0, fz, -fz * x.y() * inv_z,        //
-          fz, 0.0, -fz * (x.x() - rig.baseline) * inv_z;
+      const Eigen::Matrix3d d_proj = StereoProjectionRows(rig, x);  // as StereoReprojectionAnalyticCost
       const Eigen::Matrix3d j_point = d_proj * pose.rotation;
       const Eigen::Vector3d f(e[0], e[1] + e[3], e[2]);
       const Eigen::Matrix3d wj_point = (weight * row_weight).asDiagonal() * j_point;
@@ -131,10 +127,8 @@ bool Linearise(const StereoRig& rig, double huber_delta, const std::vector<Pose>
       if (problem.pose_constant[obs.pose]) continue;
       // Ceres' EigenQuaternionManifold: q <- [cos|d|, sin|d| d/|d|] * q, a rotation by 2|d|, so at d = 0
       // x <- x + 2 d x (R p): d x / d d = -2 [R p]x; the translation adds.
-      Eigen::Matrix3d skew;
-      skew << 0.0, -rotated.z(), rotated.y(), rotated.z(), 0.0, -rotated.x(), -rotated.y(), rotated.x(), 0.0;
       Matrix36 j_pose;
-      j_pose.leftCols<3>() = -2.0 * d_proj * skew;
+      j_pose.leftCols<3>() = -2.0 * d_proj * Skew(rotated);
       j_pose.rightCols<3>() = d_proj;
       normal->w[r].noalias() = j_pose.transpose() * wj_point;
       normal->u[obs.pose].noalias() += j_pose.transpose() * (weight * row_weight).asDiagonal() * j_pose;
