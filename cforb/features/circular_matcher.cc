@@ -18,12 +18,19 @@ struct Window {
   double half = 0.0;
 };
 
-// Best descriptor match of `query` among the grid entries inside `window`; ties go to the lower id.
-// Returns -1 when the best is not below `ratio` times the second best (an ambiguous window).
+bool InSquare(const cv::Point2f& p, const Window& window) {  // FeatureGrid::InWindow's test
+  return std::abs(p.x - window.center.x) <= window.half && std::abs(p.y - window.center.y) <= window.half;
+}
+
+// Best descriptor match of `query` among the grid entries inside `window` (ties go to the lower id) if its
+// distance is at most max_distance and it is below `ratio` times the second best; -1 otherwise. Candidates
+// farther than the second best so far, or too far to fail the ratio test of an acceptable best, cannot change
+// that answer, so their distance is abandoned early (DescriptorDistance::WithBound).
 template <typename Pop, typename DescriptorOf>
 CFORB_ALWAYS_INLINE int BestInWindow(const FeatureGrid& grid, const Window& window, const uint8_t* query,
-                                     const DescriptorDistance& distance, double ratio, DescriptorOf&& descriptor_of,
-                                     int* best_distance) {
+                                     const DescriptorDistance& distance, double ratio, int max_distance,
+                                     DescriptorOf&& descriptor_of, int* best_distance) {
+  const int relevant = RatioBound(max_distance, ratio);
   int best = -1;
   int second = kNoMatch;
   *best_distance = kNoMatch;
@@ -33,7 +40,7 @@ CFORB_ALWAYS_INLINE int BestInWindow(const FeatureGrid& grid, const Window& wind
       for (int k = grid.Begin(cx, cy), end = grid.End(cx, cy); k < end; ++k) {
         if (!grid.InWindow(k, window.center, window.half)) continue;
         const int id = grid.Id(k);
-        const int d = distance.With<Pop>(query, descriptor_of(id));
+        const int d = distance.WithBound<Pop>(query, descriptor_of(id), std::min(second, relevant));
         if (d == kNoMatch) continue;
         if (d < *best_distance || (d == *best_distance && id < best)) {
           second = *best_distance;
@@ -45,8 +52,38 @@ CFORB_ALWAYS_INLINE int BestInWindow(const FeatureGrid& grid, const Window& wind
       }
     }
   }
-  if (best >= 0 && ratio < 1.0 && second != kNoMatch && *best_distance >= ratio * second) return -1;
+  if (best < 0 || *best_distance > max_distance) return -1;
+  if (ratio < 1.0 && second != kNoMatch && *best_distance >= ratio * second) return -1;
   return best;
+}
+
+// Whether BestInWindow would return `target` (at `target_point`): its distance is acceptable and no other
+// candidate is nearer (ties: the lower id) or near enough to fail the ratio test. Stops at the first candidate
+// that spoils the target, and abandons each distance as soon as it is too large to.
+template <typename Pop, typename DescriptorOf>
+CFORB_ALWAYS_INLINE bool BestInWindowIs(const FeatureGrid& grid, const Window& window, const uint8_t* query,
+                                        const DescriptorDistance& distance, double ratio, int max_distance,
+                                        DescriptorOf&& descriptor_of, int target, const cv::Point2f& target_point) {
+  if (!InSquare(target_point, window)) return false;
+  const int d_target = distance.WithBound<Pop>(query, descriptor_of(target), max_distance);
+  if (d_target == kNoMatch) return false;
+  const int spoiling = RatioBound(d_target, ratio);
+  const FeatureGrid::Cells cells = grid.CellsOf(window.center, window.half);
+  for (int cy = cells.y0; cy <= cells.y1; ++cy) {
+    for (int cx = cells.x0; cx <= cells.x1; ++cx) {
+      for (int k = grid.Begin(cx, cy), end = grid.End(cx, cy); k < end; ++k) {
+        if (!grid.InWindow(k, window.center, window.half)) continue;
+        const int id = grid.Id(k);
+        if (id == target) continue;
+        const int d = distance.WithBound<Pop>(query, descriptor_of(id), spoiling);
+        if (d == kNoMatch) continue;
+        // Within `spoiling`: with a ratio test it fails it (d_target >= ratio * d); without, only a nearer
+        // candidate or an equal one with a lower id takes the target's place.
+        if (ratio < 1.0 || d < d_target || id < target) return false;
+      }
+    }
+  }
+  return true;
 }
 
 // Where `point_in_from` (in the left camera of one frame) appears in the other frame, or nullopt behind it.
@@ -110,8 +147,8 @@ CFORB_ALWAYS_INLINE void FindLoops(const LoopSearch& s, int begin, int end, Loop
         MakeWindow(lc, options.prev_left_window_half, predicted, options.predicted_window_half);
     int d_prev = kNoMatch;
     const int p = BestInWindow<Pop>(s.prev_grid, prev_window, cur.left.descriptors.ptr<uint8_t>(cur.matches[c].left),
-                                    s.distance, options.ratio, prev_left_descriptor, &d_prev);
-    if (p < 0 || d_prev > s.max_distance) continue;
+                                    s.distance, options.ratio, s.max_distance, prev_left_descriptor, &d_prev);
+    if (p < 0) continue;
 
     const StereoMatch& pm = prev.matches[p];
     const cv::Point2f& lp = prev.left.keypoints[pm.left].pt;
@@ -120,10 +157,11 @@ CFORB_ALWAYS_INLINE void FindLoops(const LoopSearch& s, int begin, int end, Loop
     if (s.predict) predicted = PredictPixel(s.rig, s.cur_from_prev, TriangulateClamped(s.rig, lp, rp), true);
     const Window right_window =
         MakeWindow(rp, options.cur_right_window_half, predicted, options.predicted_window_half);
-    int d_right = kNoMatch;
-    const int r = BestInWindow<Pop>(s.right_grid, right_window, prev.right.descriptors.ptr<uint8_t>(pm.right),
-                                    s.distance, options.ratio, cur_right_descriptor, &d_right);
-    if (r != cur.matches[c].right || d_right > s.max_distance) continue;
+    const int rc_id = cur.matches[c].right;
+    if (!BestInWindowIs<Pop>(s.right_grid, right_window, prev.right.descriptors.ptr<uint8_t>(pm.right), s.distance,
+                             options.ratio, s.max_distance, cur_right_descriptor, rc_id, cur.right.keypoints[rc_id].pt)) {
+      continue;
+    }
     found[c] = {p, d_prev};
   }
 }

@@ -85,6 +85,28 @@ CFORB_ALWAYS_INLINE int CascadeHammingDistanceWith(const uint8_t* a, const uint8
   return coarse + HammingDistanceWith<Pop>(a + kCoarseBytes, b + kCoarseBytes, bytes - kCoarseBytes);
 }
 
+// The cascade's distance when it is at most `bound`, kNoMatch otherwise (also when the coarse test rejects): the
+// sum is checked after every 16 bytes, so a pair is abandoned as soon as it cannot be within the bound. The
+// matchers pass the largest distance that could still change their decision; a pair beyond it costs the coarse
+// bytes only. coarse_threshold < 0 disables the cascade.
+template <typename Pop>
+CFORB_ALWAYS_INLINE int BoundedHammingDistanceWith(const uint8_t* a, const uint8_t* b, int bytes, int coarse_threshold,
+                                                   int bound) {
+  constexpr int kChunkBytes = 16;
+  if (bytes % kChunkBytes != 0) {
+    const int d = coarse_threshold >= 0 ? CascadeHammingDistanceWith<Pop>(a, b, bytes, coarse_threshold)
+                                        : HammingDistanceWith<Pop>(a, b, bytes);
+    return d <= bound ? d : kNoMatch;
+  }
+  int d = HammingDistanceWith<Pop>(a, b, kChunkBytes);
+  if (d > bound || (coarse_threshold >= 0 && bytes > kChunkBytes && d > coarse_threshold)) return kNoMatch;
+  for (int i = kChunkBytes; i < bytes; i += kChunkBytes) {
+    d += HammingDistanceWith<Pop>(a + i, b + i, kChunkBytes);
+    if (d > bound) return kNoMatch;
+  }
+  return d;
+}
+
 inline int CascadeHammingDistance(const uint8_t* a, const uint8_t* b, int bytes, int coarse_threshold) {
   return CascadeHammingDistanceWith<SwarPopCount>(a, b, bytes, coarse_threshold);
 }

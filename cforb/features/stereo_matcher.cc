@@ -179,41 +179,103 @@ cv::Point2f RefineTemporalMatch(const cv::Mat& prev_image, const cv::Mat& cur_im
 
 namespace {
 
-// The right features sorted by row, for the band searches.
-struct RowIndex {
-  std::vector<int> right_by_row;
-  std::vector<float> rows;
+// The right features in one-pixel rows, each row sorted by u, for the band searches: a left feature visits only
+// the rows within max_vertical_px and, in each, only the u range its disparity limits allow (about a tenth of
+// the band on KITTI; scanning the whole band was most of the matcher's instructions).
+class BandIndex {
+ public:
+  explicit BandIndex(const FeatureSet& right) {
+    const int n = static_cast<int>(right.keypoints.size());
+    float max_y = 0.0f;
+    for (const cv::KeyPoint& k : right.keypoints) max_y = std::max(max_y, k.pt.y);
+    num_rows_ = RowCount(max_y);
+    row_start_.assign(num_rows_ + 1, 0);
+    for (const cv::KeyPoint& k : right.keypoints) ++row_start_[Row(k.pt.y) + 1];
+    for (int row = 0; row < num_rows_; ++row) row_start_[row + 1] += row_start_[row];
+    std::vector<int> fill(row_start_.begin(), row_start_.end() - 1);
+    ids_.resize(n);
+    for (int r = 0; r < n; ++r) ids_[fill[Row(right.keypoints[r].pt.y)]++] = r;
+    us_.resize(n);
+    for (int row = 0; row < num_rows_; ++row) {
+      const auto begin = ids_.begin() + row_start_[row], end = ids_.begin() + row_start_[row + 1];
+      std::sort(begin, end, [&](int a, int b) { return right.keypoints[a].pt.x < right.keypoints[b].pt.x; });
+    }
+    for (int k = 0; k < n; ++k) us_[k] = right.keypoints[ids_[k]].pt.x;
+  }
+
+  // Calls visit(r) for the right features in rows [y_lo, y_hi] (clamped to the index) with u in [u_lo, u_hi]; a
+  // superset of the band when the bounds are widened by a hair, which the caller's exact test then decides.
+  template <typename Visit>
+  CFORB_ALWAYS_INLINE void ForEach(double y_lo, double y_hi, float u_lo, float u_hi, Visit&& visit) const {
+    for (int row = Row(y_lo), last = Row(y_hi); row <= last; ++row) {
+      const float* end = us_.data() + row_start_[row + 1];
+      for (const float* u = std::lower_bound(us_.data() + row_start_[row], end, u_lo); u != end && *u <= u_hi; ++u) {
+        visit(ids_[u - us_.data()]);
+      }
+    }
+  }
+
+ private:
+  static int RowCount(float max_y) { return static_cast<int>(std::floor(std::clamp(max_y, 0.0f, 1e6f))) + 1; }
+  // Clamped in floating point first, as FeatureGrid's cells: a NaN or far-off coordinate must not overflow the cast.
+  int Row(double y) const {
+    const double row = std::floor(y);
+    if (!(row > 0.0)) return 0;
+    return row >= num_rows_ - 1 ? num_rows_ - 1 : static_cast<int>(row);
+  }
+
+  int num_rows_ = 1;
+  std::vector<int> row_start_;
+  std::vector<int> ids_;
+  std::vector<float> us_;
+};
+
+// The largest distance at which a pair can still change the match of its left feature or the mutual check of its
+// right one: the left's best (its second when a ratio test reads it) and the right's best, none beyond the
+// acceptance limit, since a pair farther than `relevant` can neither be accepted nor fail an accepted best's
+// ratio test. A farther pair's distance is abandoned early (DescriptorDistance::WithBound).
+struct PairBound {
+  bool uses_second;
+  int relevant;
+
+  int Of(const Best& left, const Best& right) const {
+    const int left_bound = uses_second ? left.second : left.distance;
+    return std::min(relevant, std::max(left_bound, right.distance));
+  }
 };
 
 // Offers every in-band pair of the left features [begin, end) to both sides' bests. Every pair is visited once,
 // so the right side's best (for the mutual check) comes for free.
 template <typename Pop>
-CFORB_ALWAYS_INLINE void OfferBandPairs(const FeatureSet& left, const FeatureSet& right, const RowIndex& index,
+CFORB_ALWAYS_INLINE void OfferBandPairs(const FeatureSet& left, const FeatureSet& right, const BandIndex& index,
                                         const DescriptorDistance& distance, const StereoMatchOptions& options,
-                                        int begin, int end, Best* best_of_left, Best* best_of_right) {
-  const int num_right = static_cast<int>(index.rows.size());
-  // The row range is widened by a hair; InStereoBand() then decides exactly, as a brute-force search would.
-  const double slack = options.max_vertical_px + 1e-3;
+                                        const PairBound& bound, int begin, int end, Best* best_of_left,
+                                        Best* best_of_right) {
+  // The ranges are widened by a hair; InStereoBand() then decides exactly, as a brute-force search would.
+  constexpr double kSlack = 1e-3;
+  const double row_reach = options.max_vertical_px + kSlack;
   for (int l = begin; l < end; ++l) {
     const cv::Point2f& pl = left.keypoints[l].pt;
     const uint8_t* dl = left.descriptors.ptr<uint8_t>(l);
-    auto it = std::lower_bound(index.rows.begin(), index.rows.end(), static_cast<float>(pl.y - slack));
-    for (int k = static_cast<int>(it - index.rows.begin()); k < num_right && index.rows[k] <= pl.y + slack; ++k) {
-      const int r = index.right_by_row[k];
-      if (!InStereoBand(pl, right.keypoints[r].pt, options)) continue;
-      const int d = distance.With<Pop>(dl, right.descriptors.ptr<uint8_t>(r));
-      if (d == kNoMatch) continue;
+    const float u_lo = static_cast<float>(pl.x - options.max_disparity - kSlack);
+    const float u_hi = static_cast<float>(pl.x - options.min_disparity + kSlack);
+    index.ForEach(pl.y - row_reach, pl.y + row_reach, u_lo, u_hi, [&](int r) {
+      if (!InStereoBand(pl, right.keypoints[r].pt, options)) return;
+      const int d = distance.WithBound<Pop>(dl, right.descriptors.ptr<uint8_t>(r),
+                                            bound.Of(best_of_left[l], best_of_right[r]));
+      if (d == kNoMatch) return;
       best_of_left[l].Offer(r, d);
       best_of_right[r].Offer(l, d);
-    }
+    });
   }
 }
 
 // The same with the POPCNT instruction (call only when HasPopcntInstruction()).
-void OfferBandPairsPopcnt(const FeatureSet& left, const FeatureSet& right, const RowIndex& index,
-                          const DescriptorDistance& distance, const StereoMatchOptions& options, int begin, int end,
-                          Best* best_of_left, Best* best_of_right) {
-  OfferBandPairs<HardwarePopCount>(left, right, index, distance, options, begin, end, best_of_left, best_of_right);
+void OfferBandPairsPopcnt(const FeatureSet& left, const FeatureSet& right, const BandIndex& index,
+                          const DescriptorDistance& distance, const StereoMatchOptions& options,
+                          const PairBound& bound, int begin, int end, Best* best_of_left, Best* best_of_right) {
+  OfferBandPairs<HardwarePopCount>(left, right, index, distance, options, bound, begin, end, best_of_left,
+                                   best_of_right);
 }
 
 }  // namespace
@@ -223,23 +285,20 @@ std::vector<StereoMatch> MatchStereo(const FeatureSet& left, const FeatureSet& r
   options.Check();
   const int num_left = static_cast<int>(left.keypoints.size());
   const int num_right = static_cast<int>(right.keypoints.size());
-  RowIndex index;
-  index.right_by_row.resize(num_right);
-  std::iota(index.right_by_row.begin(), index.right_by_row.end(), 0);
-  std::stable_sort(index.right_by_row.begin(), index.right_by_row.end(),
-                   [&](int a, int b) { return right.keypoints[a].pt.y < right.keypoints[b].pt.y; });
-  index.rows.resize(num_right);
-  for (int k = 0; k < num_right; ++k) index.rows[k] = right.keypoints[index.right_by_row[k]].pt.y;
-
+  const BandIndex index(right);
+  const int max_distance = static_cast<int>(options.max_distance_fraction * distance.Bits());
+  const bool ratio_test = options.ratio < 1.0;
+  const PairBound bound{ratio_test, ratio_test ? RatioBound(max_distance, options.ratio) : max_distance};
   std::vector<Best> best_of_left(num_left);
   std::vector<Best> best_of_right(num_right);
   std::vector<Best> upper_best_of_right;  // the upper half's right bests when it runs on the worker
   auto offer = [&](int begin, int end) {
     Best* right_bests = begin == 0 ? best_of_right.data() : upper_best_of_right.data();
     if (HasPopcntInstruction()) {
-      OfferBandPairsPopcnt(left, right, index, distance, options, begin, end, best_of_left.data(), right_bests);
+      OfferBandPairsPopcnt(left, right, index, distance, options, bound, begin, end, best_of_left.data(),
+                           right_bests);
     } else {
-      OfferBandPairs<SwarPopCount>(left, right, index, distance, options, begin, end, best_of_left.data(),
+      OfferBandPairs<SwarPopCount>(left, right, index, distance, options, bound, begin, end, best_of_left.data(),
                                    right_bests);
     }
   };
@@ -258,7 +317,6 @@ std::vector<StereoMatch> MatchStereo(const FeatureSet& left, const FeatureSet& r
     }
   }
 
-  const int max_distance = static_cast<int>(options.max_distance_fraction * distance.Bits());
   std::vector<StereoMatch> matches;
   for (int l = 0; l < num_left; ++l) {
     const Best& b = best_of_left[l];

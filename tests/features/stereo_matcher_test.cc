@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "cforb/features/worker.h"
+
 namespace cforb {
 namespace {
 
@@ -104,12 +106,17 @@ TEST_P(StereoMatcherVsBruteForce, SameMatches) {
   DescriptorDistance distance;
   distance.coarse_threshold = coarse;
   const auto fast = MatchStereo(left, right, distance, options);
+  BackgroundWorker worker;  // the two halves of the left features on two threads
+  const auto split = MatchStereo(left, right, distance, options, &worker);
   const auto reference = BruteForce(left, right, distance, options);
   ASSERT_EQ(fast.size(), reference.size());
+  ASSERT_EQ(split.size(), reference.size());
   for (size_t i = 0; i < fast.size(); ++i) {
     EXPECT_EQ(fast[i].left, reference[i].left);
     EXPECT_EQ(fast[i].right, reference[i].right);
     EXPECT_EQ(fast[i].distance, reference[i].distance);
+    EXPECT_EQ(split[i].left, reference[i].left);
+    EXPECT_EQ(split[i].right, reference[i].right);
   }
   // The data holds 480 true pairs of which about 85 % are in the band; the tests must find most of them.
   EXPECT_GT(fast.size(), 300u);
