@@ -26,6 +26,10 @@ struct Pose {
   Eigen::Vector3d translation;
 };
 
+bool IsPointFree(const WindowLmProblem& problem, size_t i) {
+  return problem.point_constant.empty() || !problem.point_constant[i];
+}
+
 std::vector<Pose> PosesOf(const std::vector<std::array<double, 7>>& parameters) {
   std::vector<Pose> poses(parameters.size());
   for (size_t k = 0; k < parameters.size(); ++k) {
@@ -84,7 +88,7 @@ bool Cost(const StereoRig& rig, double huber_delta, const std::vector<Pose>& pos
 
 // The Gauss-Newton normal equations H = J'J, g = J'f of the robustified residuals, in the blocks the Schur
 // complement needs: per point V = J_p'J_p and g_p, per pose U = J_c'J_c and g_c, per residual W = J_c'J_p (only
-// for free poses). U is block diagonal because a residual touches one pose.
+// for free poses). U is block diagonal because a residual touches one pose. A constant point has no V, g_p or W.
 struct NormalEquations {
   std::vector<Eigen::Matrix3d> v;
   std::vector<Eigen::Vector3d> g_point;
@@ -106,6 +110,7 @@ bool Linearise(const StereoRig& rig, double huber_delta, const std::vector<Pose>
   const Eigen::Vector3d row_weight(1.0, 2.0, 1.0);
   double sum = 0.0;
   for (size_t i = 0; i < points.size(); ++i) {
+    const bool point_free = IsPointFree(problem, i);
     Eigen::Matrix3d v = Eigen::Matrix3d::Zero();
     Eigen::Vector3d g_point = Eigen::Vector3d::Zero();
     for (int r = problem.point_begin[i]; r < problem.point_begin[i + 1]; ++r) {
@@ -119,18 +124,21 @@ bool Linearise(const StereoRig& rig, double huber_delta, const std::vector<Pose>
       Huber(e.squaredNorm(), huber_delta, &rho, &weight);
       sum += 0.5 * rho;
       const Eigen::Matrix3d d_proj = StereoProjectionRows(rig, x);  // as StereoReprojectionAnalyticCost
-      const Eigen::Matrix3d j_point = d_proj * pose.rotation;
       const Eigen::Vector3d f(e[0], e[1] + e[3], e[2]);
-      const Eigen::Matrix3d wj_point = (weight * row_weight).asDiagonal() * j_point;
-      v.noalias() += j_point.transpose() * wj_point;
-      g_point.noalias() += weight * (j_point.transpose() * f);
+      Eigen::Matrix3d wj_point;
+      if (point_free) {
+        const Eigen::Matrix3d j_point = d_proj * pose.rotation;
+        wj_point = (weight * row_weight).asDiagonal() * j_point;
+        v.noalias() += j_point.transpose() * wj_point;
+        g_point.noalias() += weight * (j_point.transpose() * f);
+      }
       if (problem.pose_constant[obs.pose]) continue;
       // Ceres' EigenQuaternionManifold: q <- [cos|d|, sin|d| d/|d|] * q, a rotation by 2|d|, so at d = 0
       // x <- x + 2 d x (R p): d x / d d = -2 [R p]x; the translation adds.
       Matrix36 j_pose;
       j_pose.leftCols<3>() = -2.0 * d_proj * Skew(rotated);
       j_pose.rightCols<3>() = d_proj;
-      normal->w[r].noalias() = j_pose.transpose() * wj_point;
+      if (point_free) normal->w[r].noalias() = j_pose.transpose() * wj_point;
       normal->u[obs.pose].noalias() += j_pose.transpose() * (weight * row_weight).asDiagonal() * j_pose;
       normal->g_pose[obs.pose].noalias() += weight * (j_pose.transpose() * f);
     }
@@ -193,6 +201,7 @@ bool ComputeStep(const WindowLmOptions& options, const WindowLmProblem& problem,
   std::vector<Eigen::Matrix3d> v_inverse(num_points);
   std::vector<Matrix63> t(8);  // W V^-1 of the current point's residuals
   for (size_t i = 0; i < num_points; ++i) {
+    if (!IsPointFree(problem, i)) continue;  // nothing to eliminate: its residuals are in U and g_c already
     if (!InvertPositiveDefinite(damped(normal.v[i]), &v_inverse[i])) return false;
     const int begin = problem.point_begin[i];
     const int end = problem.point_begin[i + 1];
@@ -228,6 +237,10 @@ bool ComputeStep(const WindowLmOptions& options, const WindowLmProblem& problem,
     h_delta += step->pose[k].dot(normal.u[k] * step->pose[k]);
   }
   for (size_t i = 0; i < num_points; ++i) {
+    if (!IsPointFree(problem, i)) {
+      step->point[i].setZero();
+      continue;
+    }
     Eigen::Vector3d b = -normal.g_point[i];
     Eigen::Vector3d coupling = Eigen::Vector3d::Zero();  // W' delta_pose
     for (int r = problem.point_begin[i]; r < problem.point_begin[i + 1]; ++r) {
@@ -270,7 +283,8 @@ void Plus(const WindowLmProblem& problem, const Step& step, std::vector<std::arr
   for (size_t i = 0; i < problem.points.size(); ++i) (*points)[i] = problem.points[i] + step.point[i];
 }
 
-// Norm of the free parameters (ambient: 7 per free pose, 3 per point), as Ceres' x_.norm() over its reduced program.
+// Norm of the free parameters (ambient: 7 per free pose, 3 per free point), as Ceres' x_.norm() over its reduced
+// program, which has no constant blocks.
 double SquaredNormOfFree(const WindowLmProblem& problem, const std::vector<std::array<double, 7>>& cam_from_world,
                          const std::vector<Eigen::Vector3d>& points, const std::vector<std::array<double, 7>>* minus,
                          const std::vector<Eigen::Vector3d>* minus_points) {
@@ -283,6 +297,7 @@ double SquaredNormOfFree(const WindowLmProblem& problem, const std::vector<std::
     }
   }
   for (size_t i = 0; i < points.size(); ++i) {
+    if (!IsPointFree(problem, i)) continue;
     sum += (minus_points ? (points[i] - (*minus_points)[i]) : points[i]).squaredNorm();
   }
   return sum;
@@ -307,6 +322,7 @@ WindowLmSummary SolveWindowLm(const StereoRig& rig, const WindowLmOptions& optio
   WindowLmSummary summary;
   if (problem->point_begin.size() != problem->points.size() + 1 ||
       problem->pose_constant.size() != problem->cam_from_world.size() ||
+      (!problem->point_constant.empty() && problem->point_constant.size() != problem->points.size()) ||
       problem->point_begin.back() != static_cast<int>(problem->residuals.size())) {
     summary.message = "inconsistent problem";
     return summary;
@@ -328,6 +344,7 @@ WindowLmSummary SolveWindowLm(const StereoRig& rig, const WindowLmOptions& optio
   std::vector<std::array<double, 7>> candidate_poses;
   std::vector<Eigen::Vector3d> candidate_points;
   auto reject = [&]() {
+    ++summary.num_unsuccessful_steps;
     radius = std::max(radius / decrease_factor, 1e-32);
     decrease_factor *= 2.0;
   };

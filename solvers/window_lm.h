@@ -1,7 +1,8 @@
 #pragma once
-// A dedicated Levenberg-Marquardt solver for the sliding window's bundle adjustment: stereo reprojection residuals
-// (the 4-vector of StereoReprojectionAnalyticCost) with a Huber loss, 7-parameter poses [quaternion x, y, z, w,
-// translation] updated on Ceres' EigenQuaternionManifold x R^3, 3-d points eliminated by the Schur complement.
+// A dedicated Levenberg-Marquardt solver for the sliding window's bundle adjustment and CeresRansac's refinement:
+// stereo reprojection residuals (the 4-vector of StereoReprojectionAnalyticCost) with a Huber loss, 7-parameter
+// poses [quaternion x, y, z, w, translation] updated on Ceres' EigenQuaternionManifold x R^3, free 3-d points
+// eliminated by the Schur complement, constant ones (CeresRansac's inliers) only data.
 //
 // Why not Ceres: on the K = 5 window (~1,000 points, ~2,700 residuals, 1 iteration) Ceres' own machinery was
 // ~95 % of a Refine() (KITTI 06, callgrind: the cost functions 5.6 %, the rest per-block evaluation overhead, the
@@ -30,6 +31,12 @@ struct WindowLmProblem {
   std::vector<std::array<double, 7>> cam_from_world;
   std::vector<char> pose_constant;       // per pose: held fixed (the gauge, a pose seeing too few points)
   std::vector<Eigen::Vector3d> points;   // in the world; refined in place
+  // Per point, or empty (all free): held fixed. Its residuals still constrain the poses, but it has no step, is
+  // not eliminated and is not in the parameter tolerance's norm: a fixed point is data, as in Ceres, where it is
+  // no parameter block (CeresRansac's inliers whose points are not refined). A residual with both its point and
+  // its pose constant would count in the cost here but in Ceres' fixed_cost, outside its function tolerance test:
+  // neither caller builds one.
+  std::vector<char> point_constant;
   std::vector<Residual> residuals;       // grouped by point: point i owns [point_begin[i], point_begin[i + 1])
   std::vector<int> point_begin;          // points.size() + 1 entries, the last one residuals.size()
 };
@@ -58,11 +65,15 @@ struct WindowLmSummary {
   std::string message;
   double initial_cost = 0.0;  // 0.5 * sum of Huber-robustified squared residuals, as Ceres reports it
   double final_cost = 0.0;
-  int num_iterations = 0;
+  int num_iterations = 0;  // iterations started, including one that a tolerance test ends the solve at
   int num_successful_steps = 0;
+  // Rejected and invalid steps, not the one a tolerance test or the invalid-step limit ends the solve at. Ceres'
+  // Summary counts the initial evaluation as a successful step too: its num_successful_steps +
+  // num_unsuccessful_steps is 1 + num_successful_steps + num_unsuccessful_steps here.
+  int num_unsuccessful_steps = 0;
 };
 
-// Refines problem->cam_from_world (the free poses) and problem->points in place.
+// Refines problem->cam_from_world (the free poses) and problem->points (the free points) in place.
 WindowLmSummary SolveWindowLm(const StereoRig& rig, const WindowLmOptions& options, WindowLmProblem* problem);
 
 }  // namespace cforb

@@ -4,6 +4,7 @@
 // updates, the tolerance stops), with gross outliers in Huber's linear region. Then its own contract.
 #include "solvers/window_lm.h"
 
+#include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,11 +16,13 @@
 
 #include "solvers/sliding_window_ba.h"
 #include "solvers/stereo_geometry.h"
+#include "solvers/stereo_reprojection_cost.h"
 #include "tests/solvers/synthetic_stereo.h"
 
 namespace cforb {
 namespace {
 
+using testing::MakeSyntheticProblem;
 using testing::MakeSyntheticSequence;
 using testing::SyntheticSequence;
 
@@ -176,6 +179,67 @@ TEST(WindowLmTest, ConstantPosesStayAndFreePosesMove) {
   }
 }
 
+// Every point constant: a pose-only problem, as Ceres solves it with the points as data (StereoReprojectionPoseCost,
+// DENSE_QR, the pose the only parameter block, so x_norm covers its 7 parameters only).
+TEST(WindowLmTest, ConstantPointsAreDataAsInCeres) {
+  for (uint64_t seed = 41; seed <= 44; ++seed) {
+    testing::SyntheticOptions synthetic;
+    synthetic.seed = seed;
+    const testing::SyntheticProblem truth = MakeSyntheticProblem(synthetic);
+    Eigen::Isometry3d start = truth.cur_from_prev;
+    start.translation() += Eigen::Vector3d(0.05, -0.02, 0.1);
+    WindowLmProblem problem;
+    problem.cam_from_world = {PoseToParameters(start)};
+    problem.pose_constant = {0};
+    problem.point_begin = {0};
+    std::array<double, 7> ceres_pose = problem.cam_from_world[0];
+    ceres::HuberLoss huber(1.0);
+    PoseManifold pose_manifold;
+    ceres::Problem ceres_problem(BorrowedLossAndManifold());
+    for (size_t i = 0; i < truth.correspondences.size(); ++i) {
+      const StereoCorrespondence& c = truth.correspondences[i];
+      // Every 15th observation 3 px off: Huber's linear part.
+      const Eigen::Vector2d shift = i % 15 == 0 ? Eigen::Vector2d(3.0, 0.0) : Eigen::Vector2d::Zero();
+      problem.points.push_back(c.point_in_prev);
+      problem.point_constant.push_back(1);
+      problem.residuals.push_back({0, c.left_in_cur + shift, c.right_in_cur + shift});
+      problem.point_begin.push_back(static_cast<int>(problem.residuals.size()));
+      ceres_problem.AddResidualBlock(
+          StereoReprojectionPoseCost::Create(truth.rig, c.point_in_prev, c.left_in_cur + shift, c.right_in_cur + shift),
+          &huber, ceres_pose.data());
+    }
+    ceres_problem.SetManifold(ceres_pose.data(), &pose_manifold);
+    const std::vector<Eigen::Vector3d> points_before = problem.points;
+    WindowLmOptions options;
+    options.max_iterations = 20;
+    options.function_tolerance = seed % 2 == 0 ? 1e-6 : 1e-15;  // Ceres' stop, or run into the parameter tolerance
+    const WindowLmSummary summary = SolveWindowLm(truth.rig, options, &problem);
+    ceres::Solver::Options solver_options;
+    solver_options.linear_solver_type = ceres::DENSE_QR;
+    solver_options.max_num_iterations = options.max_iterations;
+    solver_options.function_tolerance = options.function_tolerance;
+    solver_options.logging_type = ceres::SILENT;
+    ceres::Solver::Summary ceres_summary;
+    ceres::Solve(solver_options, &ceres_problem, &ceres_summary);
+
+    ASSERT_TRUE(summary.usable) << summary.message;
+    EXPECT_EQ(problem.points, points_before);  // bit for bit
+    EXPECT_EQ(1 + summary.num_successful_steps + summary.num_unsuccessful_steps,
+              ceres_summary.num_successful_steps + ceres_summary.num_unsuccessful_steps)
+        << summary.message << " / " << ceres_summary.message;
+    EXPECT_EQ(summary.num_successful_steps + 1, ceres_summary.num_successful_steps);
+    double worst = 0.0;
+    for (int j = 0; j < 7; ++j) worst = std::max(worst, std::fabs(problem.cam_from_world[0][j] - ceres_pose[j]));
+    std::printf("seed %d: %d iterations (%s); against Ceres: parameters %.2e, final cost %.2e (relative)\n",
+                static_cast<int>(seed), summary.num_iterations, summary.message.c_str(), worst,
+                std::fabs(summary.final_cost - ceres_summary.final_cost) / ceres_summary.final_cost);
+    // Rounding only: measured at most 4.4e-16 on the parameters and 3.3e-15 on the final cost.
+    EXPECT_LT(worst, 1e-10);
+    EXPECT_NEAR(summary.final_cost, ceres_summary.final_cost, 1e-12 * ceres_summary.final_cost);
+    EXPECT_NEAR(summary.initial_cost, ceres_summary.initial_cost, 1e-12 * ceres_summary.initial_cost);
+  }
+}
+
 TEST(WindowLmTest, Failures) {
   const SyntheticSequence sequence = MakeSyntheticSequence(3, 400, 0.5, 33);
   WindowLmProblem problem = ExactProblem(sequence, 3);
@@ -186,6 +250,9 @@ TEST(WindowLmTest, Failures) {
   EXPECT_NE(behind.message.find("behind"), std::string::npos) << behind.message;
   EXPECT_EQ(problem.points[1], before.points[1]);  // untouched
 
+  problem.point_constant.assign(problem.points.size() - 1, 0);  // neither empty nor one per point
+  EXPECT_FALSE(SolveWindowLm(sequence.rig, WindowLmOptions(), &problem).usable);
+  problem.point_constant.clear();
   problem.point_begin.pop_back();
   EXPECT_FALSE(SolveWindowLm(sequence.rig, WindowLmOptions(), &problem).usable);
 
