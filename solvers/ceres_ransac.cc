@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -13,6 +14,7 @@
 #include "solvers/ransac.h"
 #include "solvers/stereo_geometry.h"
 #include "solvers/stereo_reprojection_cost.h"
+#include "solvers/window_lm.h"
 
 namespace cforb {
 namespace {
@@ -32,7 +34,7 @@ bool ClosedFormHypothesis(const StereoRig& rig, const Correspondences& correspon
   return AlignPoints(in_prev, in_cur, cur_from_prev);
 }
 
-struct CeresRefinement {
+struct Refinement {
   bool usable = false;
   int iterations = 0;
   double final_cost = 0.0;
@@ -48,9 +50,14 @@ bool HasPreviousObservations(const StereoRig& rig, const StereoCorrespondence& c
   return SquaredReprojectionError(rig, Eigen::Isometry3d::Identity(), in_prev) < 1.0;
 }
 
-CeresRefinement RefineWithCeres(const StereoRig& rig, const Correspondences& correspondences,
-                                const std::vector<int>& inliers, const CeresRansacOptions& options,
-                                Eigen::Isometry3d* cur_from_prev) {
+// Whether the refinement frees the point, constrained by its previous observations too; otherwise it is data.
+bool RefinesPoint(const StereoRig& rig, const StereoCorrespondence& c, const CeresRansacOptions& options) {
+  return options.refine_points && HasPreviousObservations(rig, c);
+}
+
+Refinement RefineWithCeres(const StereoRig& rig, const Correspondences& correspondences,
+                           const std::vector<int>& inliers, const CeresRansacOptions& options,
+                           Eigen::Isometry3d* cur_from_prev) {
   std::array<double, 7> pose = PoseToParameters(*cur_from_prev);
   std::array<double, 7> identity = {0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0};  // the previous camera, fixed
   std::vector<Eigen::Vector3d> points;
@@ -61,7 +68,7 @@ CeresRefinement RefineWithCeres(const StereoRig& rig, const Correspondences& cor
   bool any_point_free = false;
   for (int i : inliers) {
     const StereoCorrespondence& c = correspondences[i];
-    if (!(options.refine_points && HasPreviousObservations(rig, c))) {
+    if (!RefinesPoint(rig, c, options)) {
       problem.AddResidualBlock(StereoReprojectionPoseCost::Create(rig, c.point_in_prev, c.left_in_cur, c.right_in_cur),
                                &huber, pose.data());
       continue;
@@ -87,11 +94,54 @@ CeresRefinement RefineWithCeres(const StereoRig& rig, const Correspondences& cor
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
 
-  CeresRefinement refinement;
+  Refinement refinement;
   refinement.iterations = summary.num_successful_steps + summary.num_unsuccessful_steps;
   refinement.final_cost = summary.final_cost;
   const Eigen::Isometry3d refined = ParametersToPose(pose.data());
   refinement.usable = summary.IsSolutionUsable() && IsFinite(refined) && std::isfinite(summary.final_cost);
+  if (refinement.usable) *cur_from_prev = refined;
+  return refinement;
+}
+
+// RefineWithCeres' problem for SolveWindowLm, which takes Ceres' steps (window_lm.h): the world is the previous
+// camera, so the refined pose is the current camera's cam_from_world; the previous camera is a constant identity
+// pose, present only when free points bring their previous observations.
+Refinement RefineWithWindowLm(const StereoRig& rig, const Correspondences& correspondences,
+                              const std::vector<int>& inliers, const CeresRansacOptions& options,
+                              Eigen::Isometry3d* cur_from_prev) {
+  std::vector<char> point_free(inliers.size());
+  for (size_t j = 0; j < inliers.size(); ++j) point_free[j] = RefinesPoint(rig, correspondences[inliers[j]], options);
+  const bool any_point_free = std::find(point_free.begin(), point_free.end(), 1) != point_free.end();
+  WindowLmProblem problem;
+  if (any_point_free) {
+    problem.cam_from_world.push_back(PoseToParameters(Eigen::Isometry3d::Identity()));
+    problem.pose_constant.push_back(1);
+  }
+  const int cur = static_cast<int>(problem.cam_from_world.size());
+  problem.cam_from_world.push_back(PoseToParameters(*cur_from_prev));
+  problem.pose_constant.push_back(0);
+  problem.point_begin.push_back(0);
+  for (size_t j = 0; j < inliers.size(); ++j) {
+    const StereoCorrespondence& c = correspondences[inliers[j]];
+    problem.points.push_back(c.point_in_prev);
+    problem.point_constant.push_back(!point_free[j]);
+    problem.residuals.push_back({cur, c.left_in_cur, c.right_in_cur});
+    if (point_free[j]) problem.residuals.push_back({0, c.left_in_prev, c.right_in_prev});
+    problem.point_begin.push_back(static_cast<int>(problem.residuals.size()));
+  }
+  WindowLmOptions lm;  // Ceres' defaults but for these three
+  lm.huber_delta_px = options.huber_delta_px;
+  lm.max_iterations = options.solver_iterations;
+  lm.function_tolerance = options.function_tolerance;
+  const WindowLmSummary summary = SolveWindowLm(rig, lm, &problem);
+
+  Refinement refinement;
+  // As Ceres counts them: its initial evaluation is a successful step, unless it failed (window_lm.h).
+  refinement.iterations =
+      summary.num_iterations > 0 ? 1 + summary.num_successful_steps + summary.num_unsuccessful_steps : 0;
+  refinement.final_cost = summary.final_cost;
+  const Eigen::Isometry3d refined = ParametersToPose(problem.cam_from_world[cur].data());
+  refinement.usable = summary.usable && IsFinite(refined) && std::isfinite(summary.final_cost);
   if (refinement.usable) *cur_from_prev = refined;
   return refinement;
 }
@@ -154,12 +204,14 @@ PoseSolverResult CeresRansac::Solve(const StereoRig& rig, const Correspondences&
     }
   }
 
-  const CeresRefinement refinement = RefineWithCeres(rig, correspondences, inliers, options_, &cur_from_prev);
+  const Refinement refinement = options_.use_ceres
+                                    ? RefineWithCeres(rig, correspondences, inliers, options_, &cur_from_prev)
+                                    : RefineWithWindowLm(rig, correspondences, inliers, options_, &cur_from_prev);
   if (!refinement.usable) {
     diagnostics.iterations = refinement.iterations;
     diagnostics.ms = ElapsedMs(start);
     return MakeFailure(SolverFailure::kNoConvergence,
-                       "Ceres refinement on " + std::to_string(inliers.size()) + " inliers gave no usable solution",
+                       "the refinement on " + std::to_string(inliers.size()) + " inliers gave no usable solution",
                        correspondences.size(), diagnostics);
   }
   // The mask is Definition 1 under the returned pose.

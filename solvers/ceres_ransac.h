@@ -1,7 +1,8 @@
 #pragma once
 // The default frame-to-frame solver: RANSAC over 3-point samples with cheap hypotheses (closed-form alignment
 // of the stereo-triangulated points, polished by a few Gauss-Newton steps), scored by the paper's Definition 1,
-// then one Ceres refinement on the inliers with the Huber-robustified StereoReprojectionCost.
+// then one refinement on the inliers with the Huber-robustified stereo reprojection residuals of
+// StereoReprojectionCost, by SolveWindowLm (window_lm.h), which takes Ceres' trust-region steps, or by Ceres itself.
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <optional>
@@ -44,6 +45,14 @@ struct CeresRansacOptions {
   // fixed data, as in the paper, and the solve is DENSE_QR on the pose; SlidingWindowBA refines points over several
   // frames.
   bool refine_points = false;
+  // The refinement by Ceres (DENSE_QR on the pose; DENSE_SCHUR with refine_points) instead of SolveWindowLm, the
+  // project's Levenberg-Marquardt, which takes Ceres' steps to rounding (ceres_ransac_test: poses within 2e-15 m,
+  // the same iterations). Why not Ceres: ~270 residual blocks of 4 rows on one 6-dof pose, 2-4 iterations, are
+  // little arithmetic, and Ceres' per-block machinery was most of the time: on KITTI 06 (callgrind, frames 0-19,
+  // one thread) ceres::Solve was 4.8 M of CeresRansac::Solve's 6.5 M instructions per frame, and building the
+  // problem (an autodiff cost per inlier) half the rest; SolveWindowLm takes 0.75 M, CeresRansac::Solve 1.7 M, and
+  // every KITTI clip's poses moved by at most 2e-14 m (docs/results.md, "Speed, fourth round").
+  bool use_ceres = false;
   double min_depth_m = 0.1;
   double max_depth_m = 1000.0;  // farther points are treated as at infinity
   uint64_t seed = 0;

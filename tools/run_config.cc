@@ -90,6 +90,7 @@ void ApplySolverFlags(StereoOdometryOptions* options) {
   }
   if (FLAGS_huber_px != -1.0) options->ceres.huber_delta_px = FLAGS_huber_px;
   options->ceres.refine_points = FLAGS_refine_points;
+  options->ceres.use_ceres = FLAGS_refine_with_ceres;
   options->gauss_newton.seed = static_cast<uint64_t>(FLAGS_solver_seed);
   options->ceres.seed = static_cast<uint64_t>(FLAGS_solver_seed);
   if (FLAGS_disparity_offset == "auto") {

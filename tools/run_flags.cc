@@ -107,6 +107,8 @@ DEFINE_int32(ransac_iterations, -1, "RANSAC samples (-1: the solver's default)")
 DEFINE_double(inlier_threshold_px2, -1.0, "Definition 1 inlier threshold, px^2 (-1: the solver's default)");
 DEFINE_double(huber_px, -1.0, "ceres: Huber loss delta, px (-1: default)");
 DEFINE_bool(refine_points, false, "ceres: also refine the points with their previous-frame observations");
+DEFINE_bool(refine_with_ceres, false,
+            "ceres: the inlier refinement by Ceres instead of the built-in Levenberg-Marquardt (the same steps)");
 DEFINE_int32(solver_seed, 0, "RANSAC seed");
 DEFINE_string(disparity_offset, "auto",
               "the rig's disparity offset, px: auto (self-calibrated while tracking, docs/bias.md) or a fixed value "
@@ -130,7 +132,7 @@ const std::vector<cforb::tools::FlagGroup>& RunFlagGroups() {
         "stereo_mutual", "subpixel_half_window", "temporal_subpixel_half_window", "circular_window",
         "circular_predicted_window", "circular_max_distance", "parallel_left_right"}},
       {"Solvers",
-       {"ransac_iterations", "inlier_threshold_px2", "huber_px", "refine_points", "solver_seed",
+       {"ransac_iterations", "inlier_threshold_px2", "huber_px", "refine_points", "refine_with_ceres", "solver_seed",
         "disparity_offset"}},
   };
   return groups;

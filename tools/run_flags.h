@@ -66,6 +66,7 @@ DECLARE_int32(ransac_iterations);
 DECLARE_double(inlier_threshold_px2);
 DECLARE_double(huber_px);
 DECLARE_bool(refine_points);
+DECLARE_bool(refine_with_ceres);
 DECLARE_int32(solver_seed);
 DECLARE_string(disparity_offset);
 

@@ -147,9 +147,10 @@ void BindSolverOptions(py::module_& m) {
       .Field("minimal_gn_iterations", &CRO::minimal_gn_iterations, "polish steps of a hypothesis")
       .Field("local_optimization", &CRO::local_optimization, "GN on the best hypothesis' inliers, then re-select")
       .Field("huber_delta_px", &CRO::huber_delta_px, "Huber delta, px")
-      .Field("solver_iterations", &CRO::solver_iterations, "Ceres iterations")
-      .Field("function_tolerance", &CRO::function_tolerance, "Ceres' relative cost-change stop of the refinement")
+      .Field("solver_iterations", &CRO::solver_iterations, "refinement iterations")
+      .Field("function_tolerance", &CRO::function_tolerance, "relative cost-change stop of the refinement (as Ceres')")
       .Field("refine_points", &CRO::refine_points, "refine the inliers' points too (two-view stereo BA)")
+      .Field("use_ceres", &CRO::use_ceres, "the refinement by Ceres instead of the built-in solver (the same steps)")
       .KeywordInit().Finish().def("check", &CRO::Check, "Raises ValueError naming a bad field.");
   using WO = SlidingWindowOptions;
   StructBinder<WO>(m, "SlidingWindowOptions", "Bundle adjustment over the last K frames.")

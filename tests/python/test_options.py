@@ -30,6 +30,7 @@ class OptionsTest(unittest.TestCase):
         self.assertEqual(o.ceres.inlier_threshold_px2, 16.0)
         self.assertEqual(o.ceres.hypothesis, cforb.CeresHypothesis.closed_form)
         self.assertFalse(o.ceres.refine_points)
+        self.assertFalse(o.ceres.use_ceres)
         self.assertEqual(o.gauss_newton.confidence, 1.0)
         self.assertEqual(o.gauss_newton.refine_max_iterations, 50)
         self.assertEqual(o.window.window_size, 5)

@@ -14,5 +14,6 @@ cforb_add_test(solvers_geometry_test SOURCES stereo_geometry_test.cc LIBS cforb_
 cforb_add_test(pose_solvers_test SOURCES pose_solvers_test.cc LIBS cforb_solvers_synthetic cforb_solvers)
 cforb_add_test(solvers_reprojection_cost_test SOURCES stereo_reprojection_cost_test.cc LIBS cforb_solvers)
 cforb_add_test(sliding_window_ba_test SOURCES sliding_window_ba_test.cc LIBS cforb_solvers_synthetic cforb_solvers)
+cforb_add_test(solvers_ceres_ransac_test SOURCES ceres_ransac_test.cc LIBS cforb_solvers_synthetic cforb_solvers)
 cforb_add_test(solvers_window_lm_test SOURCES window_lm_test.cc LIBS cforb_solvers_synthetic cforb_solvers)
 cforb_add_test(solvers_disparity_offset_test SOURCES disparity_offset_test.cc LIBS cforb_solvers_synthetic cforb_solvers)
