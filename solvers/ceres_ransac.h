@@ -40,9 +40,10 @@ struct CeresRansacOptions {
   // points, the synthetic streets by at most 0.003 (docs/results.md, "Speed, third round: the RANSAC refinement").
   double function_tolerance = 1e-4;
   // Refine the inliers' points too, with their previous-frame observations (when the correspondences carry
-  // the ones the points were triangulated from): two-view stereo BA, DENSE_SCHUR. 29 % lower translation
-  // rms on the synthetic test (4.10 -> 2.93 mm) but several times the time (docs/solvers.md), so off: the points are
-  // fixed data, as in the paper, and the solve is DENSE_QR on the pose; SlidingWindowBA refines points over several
+  // the ones the points were triangulated from): two-view stereo BA. 29 % lower translation rms on the synthetic
+  // test (4.10 -> 2.93 mm) but 4.4 times the instructions of CeresRansac::Solve on KITTI 06 (7.2 against 1.7 M per
+  // frame, docs/results.md "Speed, fourth round"; several times the time with Ceres), so off: the points are
+  // fixed data, as in the paper, and the solve is on the pose alone; SlidingWindowBA refines points over several
   // frames.
   bool refine_points = false;
   // The refinement by Ceres (DENSE_QR on the pose; DENSE_SCHUR with refine_points) instead of SolveWindowLm, the
