@@ -26,64 +26,51 @@ bool InSquare(const cv::Point2f& p, const Window& window) {  // FeatureGrid::InW
 // distance is at most max_distance and it is below `ratio` times the second best; -1 otherwise. Candidates
 // farther than the second best so far, or too far to fail the ratio test of an acceptable best, cannot change
 // that answer, so their distance is abandoned early (DescriptorDistance::WithBound).
-template <typename Pop, typename DescriptorOf>
+template <typename Pop>
 CFORB_ALWAYS_INLINE int BestInWindow(const FeatureGrid& grid, const Window& window, const uint8_t* query,
                                      const DescriptorDistance& distance, double ratio, int max_distance,
-                                     DescriptorOf&& descriptor_of, int* best_distance) {
+                                     int* best_distance) {
   const int relevant = RatioBound(max_distance, ratio);
   int best = -1;
   int second = kNoMatch;
   *best_distance = kNoMatch;
-  const FeatureGrid::Cells cells = grid.CellsOf(window.center, window.half);
-  for (int cy = cells.y0; cy <= cells.y1; ++cy) {
-    for (int cx = cells.x0; cx <= cells.x1; ++cx) {
-      for (int k = grid.Begin(cx, cy), end = grid.End(cx, cy); k < end; ++k) {
-        if (!grid.InWindow(k, window.center, window.half)) continue;
-        const int id = grid.Id(k);
-        const int d = distance.WithBound<Pop>(query, descriptor_of(id), std::min(second, relevant));
-        if (d == kNoMatch) continue;
-        if (d < *best_distance || (d == *best_distance && id < best)) {
-          second = *best_distance;
-          *best_distance = d;
-          best = id;
-        } else if (d < second) {
-          second = d;
-        }
-      }
+  grid.ForEachInWindow(window.center, window.half, [&](int k) {
+    const int d = distance.WithBound<Pop>(query, grid.Descriptor(k), std::min(second, relevant));
+    if (d == kNoMatch) return true;
+    const int id = grid.Id(k);
+    if (d < *best_distance || (d == *best_distance && id < best)) {
+      second = *best_distance;
+      *best_distance = d;
+      best = id;
+    } else if (d < second) {
+      second = d;
     }
-  }
+    return true;
+  });
   if (best < 0 || *best_distance > max_distance) return -1;
   if (ratio < 1.0 && second != kNoMatch && *best_distance >= ratio * second) return -1;
   return best;
 }
 
-// Whether BestInWindow would return `target` (at `target_point`): its distance is acceptable and no other
-// candidate is nearer (ties: the lower id) or near enough to fail the ratio test. Stops at the first candidate
-// that spoils the target, and abandons each distance as soon as it is too large to.
-template <typename Pop, typename DescriptorOf>
+// Whether BestInWindow would return `target` (at `target_point`, with `target_descriptor`): its distance is
+// acceptable and no other candidate is nearer (ties: the lower id) or near enough to fail the ratio test. Stops at
+// the first candidate that spoils the target, and abandons each distance as soon as it is too large to.
+template <typename Pop>
 CFORB_ALWAYS_INLINE bool BestInWindowIs(const FeatureGrid& grid, const Window& window, const uint8_t* query,
-                                        const DescriptorDistance& distance, double ratio, int max_distance,
-                                        DescriptorOf&& descriptor_of, int target, const cv::Point2f& target_point) {
+                                        const DescriptorDistance& distance, double ratio, int max_distance, int target,
+                                        const cv::Point2f& target_point, const uint8_t* target_descriptor) {
   if (!InSquare(target_point, window)) return false;
-  const int d_target = distance.WithBound<Pop>(query, descriptor_of(target), max_distance);
+  const int d_target = distance.WithBound<Pop>(query, target_descriptor, max_distance);
   if (d_target == kNoMatch) return false;
   const int spoiling = RatioBound(d_target, ratio);
-  const FeatureGrid::Cells cells = grid.CellsOf(window.center, window.half);
-  for (int cy = cells.y0; cy <= cells.y1; ++cy) {
-    for (int cx = cells.x0; cx <= cells.x1; ++cx) {
-      for (int k = grid.Begin(cx, cy), end = grid.End(cx, cy); k < end; ++k) {
-        if (!grid.InWindow(k, window.center, window.half)) continue;
-        const int id = grid.Id(k);
-        if (id == target) continue;
-        const int d = distance.WithBound<Pop>(query, descriptor_of(id), spoiling);
-        if (d == kNoMatch) continue;
-        // Within `spoiling`: with a ratio test it fails it (d_target >= ratio * d); without, only a nearer
-        // candidate or an equal one with a lower id takes the target's place.
-        if (ratio < 1.0 || d < d_target || id < target) return false;
-      }
-    }
-  }
-  return true;
+  return grid.ForEachInWindow(window.center, window.half, [&](int k) {
+    const int id = grid.Id(k);
+    if (id == target) return true;
+    const int d = distance.WithBound<Pop>(query, grid.Descriptor(k), spoiling);
+    // Within `spoiling`: with a ratio test it fails it (d_target >= ratio * d); without, only a nearer candidate
+    // or an equal one with a lower id takes the target's place.
+    return d == kNoMatch || !(ratio < 1.0 || d < d_target || id < target);
+  });
 }
 
 // Where `point_in_from` (in the left camera of one frame) appears in the other frame, or nullopt behind it.
@@ -136,8 +123,6 @@ CFORB_ALWAYS_INLINE void FindLoops(const LoopSearch& s, int begin, int end, Loop
   const StereoFeatures& prev = s.prev;
   const StereoFeatures& cur = s.cur;
   const CircularMatchOptions& options = s.options;
-  auto prev_left_descriptor = [&](int id) { return prev.left.descriptors.ptr<uint8_t>(prev.matches[id].left); };
-  auto cur_right_descriptor = [&](int id) { return cur.right.descriptors.ptr<uint8_t>(id); };
   for (int c = begin; c < end; ++c) {
     const cv::Point2f& lc = cur.left.keypoints[cur.matches[c].left].pt;
     const cv::Point2f rc = cur.matches[c].RightPoint(cur.left);
@@ -147,7 +132,7 @@ CFORB_ALWAYS_INLINE void FindLoops(const LoopSearch& s, int begin, int end, Loop
         MakeWindow(lc, options.prev_left_window_half, predicted, options.predicted_window_half);
     int d_prev = kNoMatch;
     const int p = BestInWindow<Pop>(s.prev_grid, prev_window, cur.left.descriptors.ptr<uint8_t>(cur.matches[c].left),
-                                    s.distance, options.ratio, s.max_distance, prev_left_descriptor, &d_prev);
+                                    s.distance, options.ratio, s.max_distance, &d_prev);
     if (p < 0) continue;
 
     const StereoMatch& pm = prev.matches[p];
@@ -159,7 +144,8 @@ CFORB_ALWAYS_INLINE void FindLoops(const LoopSearch& s, int begin, int end, Loop
         MakeWindow(rp, options.cur_right_window_half, predicted, options.predicted_window_half);
     const int rc_id = cur.matches[c].right;
     if (!BestInWindowIs<Pop>(s.right_grid, right_window, prev.right.descriptors.ptr<uint8_t>(pm.right), s.distance,
-                             options.ratio, s.max_distance, cur_right_descriptor, rc_id, cur.right.keypoints[rc_id].pt)) {
+                             options.ratio, s.max_distance, rc_id, cur.right.keypoints[rc_id].pt,
+                             cur.right.descriptors.ptr<uint8_t>(rc_id))) {
       continue;
     }
     found[c] = {p, d_prev};
@@ -199,19 +185,23 @@ std::vector<CircularMatch> MatchCircular(const StereoFeatures& prev, const Stere
   // Only previous-left features with a stereo partner can close a loop, so only those are indexed.
   std::vector<cv::Point2f> prev_points;
   std::vector<int> prev_ids;
+  std::vector<const uint8_t*> prev_descriptors;
   for (int i = 0; i < static_cast<int>(prev.matches.size()); ++i) {
     prev_points.push_back(prev.left.keypoints[prev.matches[i].left].pt);
     prev_ids.push_back(i);
+    prev_descriptors.push_back(prev.left.descriptors.ptr<uint8_t>(prev.matches[i].left));
   }
-  const FeatureGrid prev_grid(prev_points, prev_ids, image_size);
+  const FeatureGrid prev_grid(prev_points, prev_ids, image_size, prev_descriptors, distance.bytes);
   // All current-right features are candidates: landing on r_c among all of them is the strict loop test.
   std::vector<cv::Point2f> right_points;
   std::vector<int> right_ids;
+  std::vector<const uint8_t*> right_descriptors;
   for (int i = 0; i < static_cast<int>(cur.right.keypoints.size()); ++i) {
     right_points.push_back(cur.right.keypoints[i].pt);
     right_ids.push_back(i);
+    right_descriptors.push_back(cur.right.descriptors.ptr<uint8_t>(i));
   }
-  const FeatureGrid right_grid(right_points, right_ids, image_size);
+  const FeatureGrid right_grid(right_points, right_ids, image_size, right_descriptors, distance.bytes);
 
   LoopSearch search{prev, cur, rig, prev_grid, right_grid, distance, options, {}, {}, false, 0};
   search.predict = options.use_motion_prediction && cur_from_prev.has_value();

@@ -2,15 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace cforb {
 
 FeatureGrid::FeatureGrid(const std::vector<cv::Point2f>& points, const std::vector<int>& ids,
-                         const cv::Size& image_size, int cell_size)
-    : cell_size_(cell_size) {
+                         const cv::Size& image_size, const std::vector<const uint8_t*>& descriptors, int bytes,
+                         int cell_size)
+    : cell_size_(cell_size), bytes_(descriptors.empty() ? 0 : bytes) {
   if (cell_size < 1 || points.size() != ids.size() || image_size.width < 1 || image_size.height < 1) {
     throw std::invalid_argument("FeatureGrid: needs cell_size >= 1, a non-empty image and one id per point");
+  }
+  if (!descriptors.empty() && (descriptors.size() != points.size() || bytes < 1)) {
+    throw std::invalid_argument("FeatureGrid: needs one descriptor row per point and bytes >= 1");
   }
   cols_ = (image_size.width + cell_size - 1) / cell_size;
   rows_ = (image_size.height + cell_size - 1) / cell_size;
@@ -24,10 +29,12 @@ FeatureGrid::FeatureGrid(const std::vector<cv::Point2f>& points, const std::vect
   std::vector<int> fill(start_.begin(), start_.end() - 1);
   points_.resize(points.size());
   ids_.resize(points.size());
+  descriptors_.resize(points.size() * bytes_);
   for (size_t i = 0; i < points.size(); ++i) {
     const int k = fill[cell_of[i]]++;
     points_[k] = points[i];
     ids_[k] = ids[i];
+    if (bytes_ > 0) std::memcpy(descriptors_.data() + static_cast<size_t>(k) * bytes_, descriptors[i], bytes_);
   }
 }
 

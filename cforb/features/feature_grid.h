@@ -1,48 +1,52 @@
 #pragma once
 // A uniform grid over a subset of keypoints, for the square-window searches of circular matching.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include <opencv2/core.hpp>
+
+#include "cforb/features/hamming.h"
 
 namespace cforb {
 
 class FeatureGrid {
  public:
-  // `ids[i]` is reported for `points[i]`. Points outside the image are clamped into the border cells.
+  // Entry of points[i] reports ids[i]. Points outside the image are clamped into the border cells. With
+  // `descriptors` (one row pointer per point, `bytes` long), the rows are copied in the grid's own order, so a
+  // window's candidates are read from contiguous memory rather than from rows scattered over the feature set.
   FeatureGrid(const std::vector<cv::Point2f>& points, const std::vector<int>& ids, const cv::Size& image_size,
-              int cell_size = 32);
+              const std::vector<const uint8_t*>& descriptors = {}, int bytes = 0, int cell_size = 32);
 
-  // Calls visit(id, point) for every point with |x - cx| <= half and |y - cy| <= half.
+  // Calls visit(k) for every entry k with |x - cx| <= half and |y - cy| <= half while visit returns true; false
+  // when a visit stopped the walk. The entries of one row of cells are contiguous (row-major cells), and the
+  // window test is branch-free with the hits gathered first: about half of the walked entries lie outside the
+  // window, and a branch on each was mispredicted often enough to dominate the circular search's time.
   template <typename Visit>
-  void ForEachInWindow(const cv::Point2f& center, double half, Visit&& visit) const {
-    const Cells cells = CellsOf(center, half);
-    for (int cy = cells.y0; cy <= cells.y1; ++cy) {
-      for (int cx = cells.x0; cx <= cells.x1; ++cx) {
-        const int cell = cy * cols_ + cx;
-        for (int k = start_[cell]; k < start_[cell + 1]; ++k) {
-          if (InWindow(k, center, half)) visit(ids_[k], points_[k]);
+  CFORB_ALWAYS_INLINE bool ForEachInWindow(const cv::Point2f& center, double half, Visit&& visit) const {
+    constexpr int kChunk = 32;
+    const int x0 = CellX(center.x - half), x1 = CellX(center.x + half);
+    for (int cy = CellY(center.y - half), y1 = CellY(center.y + half); cy <= y1; ++cy) {
+      const int end = start_[cy * cols_ + x1 + 1];
+      for (int k = start_[cy * cols_ + x0]; k < end;) {
+        int hits[kChunk];
+        int n = 0;
+        for (const int chunk_end = std::min(end, k + kChunk); k < chunk_end; ++k) {
+          hits[n] = k;
+          n += static_cast<int>(std::abs(points_[k].x - center.x) <= half) &
+               static_cast<int>(std::abs(points_[k].y - center.y) <= half);
+        }
+        for (int i = 0; i < n; ++i) {
+          if (!visit(hits[i])) return false;
         }
       }
     }
+    return true;
   }
 
-  // The same walk by hand, for loops that must not go through a callback (the matchers' popcount-dispatched
-  // loops, whose distance cannot be inlined into a lambda): cells [x0, x1] x [y0, y1], entries [Begin, End) of
-  // each, and the exact window test of an entry.
-  struct Cells {
-    int x0, x1, y0, y1;
-  };
-  Cells CellsOf(const cv::Point2f& center, double half) const {
-    return {CellX(center.x - half), CellX(center.x + half), CellY(center.y - half), CellY(center.y + half)};
-  }
-  int Begin(int cx, int cy) const { return start_[cy * cols_ + cx]; }
-  int End(int cx, int cy) const { return start_[cy * cols_ + cx + 1]; }
-  bool InWindow(int k, const cv::Point2f& center, double half) const {
-    const cv::Point2f& p = points_[k];
-    return std::abs(p.x - center.x) <= half && std::abs(p.y - center.y) <= half;
-  }
   int Id(int k) const { return ids_[k]; }
+  const uint8_t* Descriptor(int k) const { return descriptors_.data() + static_cast<size_t>(k) * bytes_; }
 
  private:
   int CellX(double x) const;
@@ -51,9 +55,11 @@ class FeatureGrid {
   int cell_size_;
   int cols_;
   int rows_;
+  int bytes_ = 0;
   std::vector<int> start_;  // CSR layout: entries of cell c are [start_[c], start_[c+1])
   std::vector<cv::Point2f> points_;
   std::vector<int> ids_;
+  std::vector<uint8_t> descriptors_;  // bytes_ per entry, in entry order
 };
 
 }  // namespace cforb
