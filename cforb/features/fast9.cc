@@ -8,8 +8,8 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
-// The AVX2 kernels are compiled for AVX2 by a target pragma and chosen at run time (as in freak.cc), so the
-// default x86-64 build stays portable.
+// The AVX2 and AVX-512 kernels are compiled for their instruction sets by target pragmas and chosen at run time
+// (as in freak.cc), so the default x86-64 build stays portable.
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && defined(__SSE2__)
 #define CFORB_FAST9_AVX2 1
 #include <immintrin.h>
@@ -62,7 +62,8 @@ void MaximaRowScalar(const uchar* above, const uchar* here, const uchar* below, 
 namespace sse2 {
 using V = __m128i;
 constexpr int kLanes = 16;
-constexpr uint32_t kLaneBits = 0xffffu;
+using Mask = uint32_t;
+constexpr Mask kLaneBits = 0xffffu;
 inline V Load(const uchar* p) { return _mm_loadu_si128(reinterpret_cast<const V*>(p)); }
 inline void Store(uchar* p, V v) { _mm_storeu_si128(reinterpret_cast<V*>(p), v); }
 inline V Set1(uchar c) { return _mm_set1_epi8(static_cast<char>(c)); }
@@ -73,7 +74,7 @@ inline V Max(V a, V b) { return _mm_max_epu8(a, b); }
 inline V Sub(V a, V b) { return _mm_sub_epi8(a, b); }
 inline V AndNot(V a, V b) { return _mm_andnot_si128(a, b); }
 inline V EqualMask(V a, V b) { return _mm_cmpeq_epi8(a, b); }
-inline uint32_t MoveMask(V v) { return static_cast<uint32_t>(_mm_movemask_epi8(v)); }
+inline Mask MoveMask(V v) { return static_cast<Mask>(_mm_movemask_epi8(v)); }
 #include "cforb/features/fast9_kernel.inc"
 }  // namespace sse2
 #endif
@@ -90,7 +91,8 @@ inline uint32_t MoveMask(V v) { return static_cast<uint32_t>(_mm_movemask_epi8(v
 namespace avx2 {
 using V = __m256i;
 constexpr int kLanes = 32;
-constexpr uint32_t kLaneBits = 0xffffffffu;
+using Mask = uint32_t;
+constexpr Mask kLaneBits = 0xffffffffu;
 inline V Load(const uchar* p) { return _mm256_loadu_si256(reinterpret_cast<const V*>(p)); }
 inline void Store(uchar* p, V v) { _mm256_storeu_si256(reinterpret_cast<V*>(p), v); }
 inline V Set1(uchar c) { return _mm256_set1_epi8(static_cast<char>(c)); }
@@ -101,7 +103,7 @@ inline V Max(V a, V b) { return _mm256_max_epu8(a, b); }
 inline V Sub(V a, V b) { return _mm256_sub_epi8(a, b); }
 inline V AndNot(V a, V b) { return _mm256_andnot_si256(a, b); }
 inline V EqualMask(V a, V b) { return _mm256_cmpeq_epi8(a, b); }
-inline uint32_t MoveMask(V v) { return static_cast<uint32_t>(_mm256_movemask_epi8(v)); }
+inline Mask MoveMask(V v) { return static_cast<Mask>(_mm256_movemask_epi8(v)); }
 #include "cforb/features/fast9_kernel.inc"
 }  // namespace avx2
 #if defined(__clang__)
@@ -110,8 +112,43 @@ inline uint32_t MoveMask(V v) { return static_cast<uint32_t>(_mm256_movemask_epi
 #pragma GCC pop_options
 #endif
 bool CpuHasAvx2() { return __builtin_cpu_supports("avx2"); }
+
+// ---- AVX-512 (BW for the byte operations), chosen at run time -----------------------------------------------------
+// 64 pixels per block: scoring is most of detection and is bound by the vector width.
+
+#if defined(__clang__)
+#pragma clang attribute push(__attribute__((target("avx512f,avx512bw"))), apply_to = function)
+#else
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512bw")
+#endif
+namespace avx512 {
+using V = __m512i;
+constexpr int kLanes = 64;
+using Mask = uint64_t;
+constexpr Mask kLaneBits = ~Mask{0};
+inline V Load(const uchar* p) { return _mm512_loadu_si512(p); }
+inline void Store(uchar* p, V v) { _mm512_storeu_si512(p, v); }
+inline V Set1(uchar c) { return _mm512_set1_epi8(static_cast<char>(c)); }
+inline V Zero() { return _mm512_setzero_si512(); }
+inline V SubSat(V a, V b) { return _mm512_subs_epu8(a, b); }
+inline V Min(V a, V b) { return _mm512_min_epu8(a, b); }
+inline V Max(V a, V b) { return _mm512_max_epu8(a, b); }
+inline V Sub(V a, V b) { return _mm512_sub_epi8(a, b); }
+inline V AndNot(V a, V b) { return _mm512_andnot_si512(a, b); }
+inline V EqualMask(V a, V b) { return _mm512_movm_epi8(_mm512_cmpeq_epi8_mask(a, b)); }
+inline Mask MoveMask(V v) { return static_cast<Mask>(_mm512_movepi8_mask(v)); }
+#include "cforb/features/fast9_kernel.inc"
+}  // namespace avx512
+#if defined(__clang__)
+#pragma clang attribute pop
+#else
+#pragma GCC pop_options
+#endif
+bool CpuHasAvx512() { return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw"); }
 #else
 bool CpuHasAvx2() { return false; }
+bool CpuHasAvx512() { return false; }
 #endif
 
 // ---- the driver -------------------------------------------------------------------------------------------------
@@ -127,15 +164,21 @@ struct Kernels {
 
 Kernels ChooseKernels(Fast9Path path) {
   if (path == Fast9Path::kAuto) {
-    path = CpuHasAvx2() ? Fast9Path::kAvx2 : Fast9Path::kSse2;
+    path = CpuHasAvx512() ? Fast9Path::kAvx512 : CpuHasAvx2() ? Fast9Path::kAvx2 : Fast9Path::kSse2;
   }
 #if CFORB_FAST9_AVX2
+  if (path == Fast9Path::kAvx512) {
+    if (!CpuHasAvx512()) throw std::invalid_argument("DetectFast9: this CPU has no AVX-512 (F and BW)");
+    return {avx512::ScoreRow, avx512::MaximaRow, avx512::kLanes};
+  }
   if (path == Fast9Path::kAvx2) {
     if (!CpuHasAvx2()) throw std::invalid_argument("DetectFast9: this CPU has no AVX2");
     return {avx2::ScoreRow, avx2::MaximaRow, avx2::kLanes};
   }
 #else
-  if (path == Fast9Path::kAvx2) throw std::invalid_argument("DetectFast9: built without the AVX2 path");
+  if (path == Fast9Path::kAvx2 || path == Fast9Path::kAvx512) {
+    throw std::invalid_argument("DetectFast9: built without the AVX2 and AVX-512 paths");
+  }
 #endif
 #if defined(__SSE2__)
   if (path == Fast9Path::kSse2) return {sse2::ScoreRow, sse2::MaximaRow, sse2::kLanes};
@@ -151,6 +194,8 @@ bool Fast9PathAvailable(Fast9Path path) {
   switch (path) {
     case Fast9Path::kAvx2:
       return CpuHasAvx2();
+    case Fast9Path::kAvx512:
+      return CpuHasAvx512();
     case Fast9Path::kSse2:
 #if defined(__SSE2__)
       return true;
@@ -180,7 +225,8 @@ void DetectFast9(const cv::Mat& image, int threshold, int border, std::vector<cv
   const MaximaRowFn maxima_row = kernels.maxima_row;
 
   // Three rolling score rows, zero outside [score_begin, score_end), with room for the kernels' reads past x_end.
-  const size_t stride = static_cast<size_t>(image.cols) + 2 * 32 + 2;
+  constexpr int kMaxLanes = 64;
+  const size_t stride = static_cast<size_t>(image.cols) + 2 * kMaxLanes + 2;
   std::vector<uchar> buffer(3 * stride, 0);
   auto score_line = [&](int y) { return buffer.data() + static_cast<size_t>((y - y_begin + 3) % 3) * stride; };
   auto score = [&](int y) {

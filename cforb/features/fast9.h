@@ -2,7 +2,7 @@
 // FAST-9 corners with non-maximum suppression, exactly as cv::FAST(image, keypoints, threshold, true) followed by
 // cv::KeyPointsFilter::runByImageBorder(keypoints, size, border) gives them -- the same corners, in the same
 // raster order, with the same KeyPoint fields (size 7, angle -1, response = FAST score, octave 0) -- but computed
-// only on the part of the image the border leaves, branch-free, 32 (AVX2) or 16 (SSE2) pixels at a time.
+// only on the part of the image the border leaves, branch-free, 64 (AVX-512), 32 (AVX2) or 16 (SSE2) pixels at a time.
 //
 // cv::FAST (OpenCV 4.6, fast.cpp / fast_score.cpp) takes a pixel p of value v as a corner when 9 contiguous of
 // the 16 pixels on its radius-3 circle are all > v + t or all < v - t, scores a corner as
@@ -18,10 +18,11 @@
 namespace cforb {
 
 enum class Fast9Path {
-  kAuto,    // AVX2 when the CPU has it, else SSE2 on x86-64, else scalar
+  kAuto,    // the widest the CPU has: AVX-512, AVX2, else SSE2 on x86-64, else scalar
   kScalar,  // the plain per-pixel reference
   kSse2,
   kAvx2,    // throws std::invalid_argument on a CPU (or build) without AVX2
+  kAvx512,  // AVX-512 F and BW; throws std::invalid_argument without them
 };
 
 // Whether `path` can run here (kAuto and kScalar always can).

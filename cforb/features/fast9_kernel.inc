@@ -1,7 +1,8 @@
 // The vector FAST-9 kernels, written once over a few byte-vector operations and included by fast9.cc once per
-// instruction set: inside namespace sse2 with 16-byte vectors, inside namespace avx2 (under a target("avx2")
-// pragma) with 32-byte vectors. The including namespace provides V, kLanes, Load, Store, Set1, Zero, SubSat
-// (unsigned saturating a - b), Min, Max, Sub, AndNot (~a & b), EqualMask (0xff where a == b) and MoveMask.
+// instruction set: inside namespace sse2 with 16-byte vectors, inside namespaces avx2 and avx512 (under target
+// pragmas) with 32- and 64-byte vectors. The including namespace provides V, kLanes, Mask (an unsigned integer of
+// at least kLanes bits) and kLaneBits, Load, Store, Set1, Zero, SubSat (unsigned saturating a - b), Min, Max, Sub,
+// AndNot (~a & b), EqualMask (0xff where a == b) and MoveMask (lane i's top bit as bit i).
 
 // max over the 16 arcs of 9 contiguous circle positions of min over the arc of d, per lane. The arc starting at k
 // is [k, k+8]; the arcs starting at an even k and at k - 1 share [k, k+7], so with m8 = min over [k, k+7] both
@@ -81,7 +82,7 @@ void ScoreRow(const uchar* const rows_in[7], int x_begin, int x_end, int thresho
 
 // Bit i set where the score at x + i is > all 8 neighbours' (three score rows, each readable one byte before x and
 // kLanes after it).
-inline uint32_t LocalMaxima(const uchar* above, const uchar* here, const uchar* below, int x) {
+inline Mask LocalMaxima(const uchar* above, const uchar* here, const uchar* below, int x) {
   V m = Max(Load(here + x - 1), Load(here + x + 1));
   m = Max(m, Max(Load(above + x - 1), Load(above + x)));
   m = Max(m, Max(Load(above + x + 1), Load(below + x - 1)));
@@ -95,10 +96,10 @@ void MaximaRow(const uchar* above, const uchar* here, const uchar* below, int x_
                std::vector<int>* xs) {
   for (int x = x_begin; x < x_end; x += kLanes) {
     if (MoveMask(EqualMask(Load(here + x), Zero())) == kLaneBits) continue;  // no corner in this block
-    uint32_t bits = LocalMaxima(above, here, below, x);
-    if (x_end - x < kLanes) bits &= (1u << (x_end - x)) - 1u;
+    Mask bits = LocalMaxima(above, here, below, x);
+    if (x_end - x < kLanes) bits &= (Mask{1} << (x_end - x)) - 1u;
     while (bits != 0) {
-      xs->push_back(x + __builtin_ctz(bits));
+      xs->push_back(x + __builtin_ctzll(bits));
       bits &= bits - 1;
     }
   }

@@ -34,7 +34,8 @@ bool Same(const cv::KeyPoint& a, const cv::KeyPoint& b) {
 // Every available path against cv::FAST; returns the reference count so callers can check they tested something.
 size_t ExpectSameAsCvFast(const cv::Mat& image, int threshold, int border) {
   const std::vector<cv::KeyPoint> expected = Reference(image, threshold, border);
-  for (Fast9Path path : {Fast9Path::kScalar, Fast9Path::kSse2, Fast9Path::kAvx2, Fast9Path::kAuto}) {
+  for (Fast9Path path :
+       {Fast9Path::kScalar, Fast9Path::kSse2, Fast9Path::kAvx2, Fast9Path::kAvx512, Fast9Path::kAuto}) {
     if (!Fast9PathAvailable(path)) continue;
     SCOPED_TRACE("path " + std::to_string(static_cast<int>(path)) + ", threshold " + std::to_string(threshold) +
                  ", border " + std::to_string(border));
@@ -115,6 +116,9 @@ TEST(Fast9, RejectsBadArguments) {
   EXPECT_THROW(DetectFast9(cv::Mat(64, 64, CV_8UC3, cv::Scalar::all(0)), 20, 31, &keypoints), std::invalid_argument);
   if (!Fast9PathAvailable(Fast9Path::kAvx2)) {
     EXPECT_THROW(DetectFast9(image, 20, 31, &keypoints, Fast9Path::kAvx2), std::invalid_argument);
+  }
+  if (!Fast9PathAvailable(Fast9Path::kAvx512)) {
+    EXPECT_THROW(DetectFast9(image, 20, 31, &keypoints, Fast9Path::kAvx512), std::invalid_argument);
   }
 }
 
