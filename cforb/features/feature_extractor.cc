@@ -64,21 +64,48 @@ cv::Ptr<cv::Feature2D> CreateDescriptor(const ExtractorOptions& options) {
   return CreateOrb(options);
 }
 
-FeatureSet ExtractFeatures(const cv::Mat& image, const ExtractorOptions& options, cv::Feature2D& detector,
-                           cv::Feature2D& descriptor, double* ms_detect, double* ms_describe) {
-  auto start = std::chrono::steady_clock::now();
+std::vector<cv::KeyPoint> DetectFeatures(const cv::Mat& image, const ExtractorOptions& options,
+                                         cv::Feature2D& detector) {
   std::vector<cv::KeyPoint> all;
   detector.detect(image, all);
   const std::vector<int> kept = BucketKeypoints(all, image.size(), options.bucketing);
-  FeatureSet features;
-  features.keypoints.reserve(kept.size());
-  for (int i : kept) features.keypoints.push_back(all[i]);
-  if (ms_detect != nullptr) *ms_detect = MsSince(start);
+  std::vector<cv::KeyPoint> keypoints;
+  keypoints.reserve(kept.size());
+  for (int i : kept) keypoints.push_back(all[i]);
+  return keypoints;
+}
 
-  start = std::chrono::steady_clock::now();
+FeatureSet DescribeFeatures(const cv::Mat& image, std::vector<cv::KeyPoint> keypoints, cv::Feature2D& descriptor) {
+  FeatureSet features;
+  features.keypoints = std::move(keypoints);
   descriptor.compute(image, features.keypoints, features.descriptors);
+  return features;
+}
+
+FeatureSet ExtractFeatures(const cv::Mat& image, const ExtractorOptions& options, cv::Feature2D& detector,
+                           cv::Feature2D& descriptor, double* ms_detect, double* ms_describe) {
+  auto start = std::chrono::steady_clock::now();
+  std::vector<cv::KeyPoint> keypoints = DetectFeatures(image, options, detector);
+  if (ms_detect != nullptr) *ms_detect = MsSince(start);
+  start = std::chrono::steady_clock::now();
+  FeatureSet features = DescribeFeatures(image, std::move(keypoints), descriptor);
   if (ms_describe != nullptr) *ms_describe = MsSince(start);
   return features;
+}
+
+bool DescribesKeypointsIndependently(const ExtractorOptions& options) {
+  // Freak::compute describes each keypoint on its own and drops the ones it cannot describe in place, keeping the
+  // order; OpenCV's ORB regroups keypoints by pyramid level.
+  return options.descriptor == DescriptorType::kFreak;
+}
+
+void Append(const FeatureSet& tail, FeatureSet* head) {
+  head->keypoints.insert(head->keypoints.end(), tail.keypoints.begin(), tail.keypoints.end());
+  if (head->descriptors.empty()) {
+    head->descriptors = tail.descriptors;
+  } else if (!tail.descriptors.empty()) {
+    cv::vconcat(head->descriptors, tail.descriptors, head->descriptors);
+  }
 }
 
 }  // namespace cforb

@@ -51,4 +51,13 @@ cv::Ptr<cv::Feature2D> CreateDescriptor(const ExtractorOptions& options);
 FeatureSet ExtractFeatures(const cv::Mat& image, const ExtractorOptions& options, cv::Feature2D& detector,
                            cv::Feature2D& descriptor, double* ms_detect = nullptr, double* ms_describe = nullptr);
 
+// ExtractFeatures' two steps, for callers that spread the description of one image over two threads: the
+// detector's keypoints after bucketing, and their description (keypoints it cannot describe are dropped).
+std::vector<cv::KeyPoint> DetectFeatures(const cv::Mat& image, const ExtractorOptions& options,
+                                         cv::Feature2D& detector);
+FeatureSet DescribeFeatures(const cv::Mat& image, std::vector<cv::KeyPoint> keypoints, cv::Feature2D& descriptor);
+// Whether describing a split list in two calls and appending the results (Append) equals one call.
+bool DescribesKeypointsIndependently(const ExtractorOptions& options);
+void Append(const FeatureSet& tail, FeatureSet* head);
+
 }  // namespace cforb

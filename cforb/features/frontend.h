@@ -78,12 +78,18 @@ class StereoFrontend {
 
  private:
   struct Frame;
+  // Detection and description of both images into `features`, timed into `stats`: serially, on two threads, or
+  // on two threads with the right image's description shared (ExtractShared).
+  void Extract(const cv::Mat& left, const cv::Mat& right, StereoFeatures* features, FrontendStats* stats);
+  void ExtractShared(const cv::Mat& left, const cv::Mat& right, StereoFeatures* features, FrontendStats* stats);
+
   FrontendOptions options_;
   StereoRig rig_;
   cv::Ptr<cv::Feature2D> detector_;
   cv::Ptr<cv::Feature2D> descriptor_;
   std::unique_ptr<Frame> prev_;
   int64_t next_track_id_ = 0;
+  int last_left_keypoints_ = 0;  // the previous pair's left count, for ExtractShared's split
   // The second thread of parallel_left_right, kept for the frontend's lifetime (null when serial).
   std::unique_ptr<BackgroundWorker> worker_;
 };

@@ -1,4 +1,6 @@
+#include <algorithm>
 #include <chrono>
+#include <future>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -55,6 +57,88 @@ void StereoFrontend::Reset() {
   next_track_id_ = 0;
 }
 
+void StereoFrontend::Extract(const cv::Mat& left, const cv::Mat& right, StereoFeatures* features,
+                             FrontendStats* stats) {
+  BackgroundWorker* worker = worker_.get();
+  if (worker != nullptr && DescribesKeypointsIndependently(options_.extractor)) {
+    ExtractShared(left, right, features, stats);
+    return;
+  }
+  double ms_detect_right = 0.0, ms_describe_right = 0.0;
+  ExtractorOptions right_options = options_.extractor;
+  right_options.bucketing.max_per_cell = options_.right_max_per_cell;
+  auto extract_right = [&] {
+    features->right =
+        ExtractFeatures(right, right_options, *detector_, *descriptor_, &ms_detect_right, &ms_describe_right);
+  };
+  if (worker != nullptr) worker->Start(extract_right);
+  try {
+    features->left =
+        ExtractFeatures(left, options_.extractor, *detector_, *descriptor_, &stats->ms_detect, &stats->ms_describe);
+  } catch (...) {
+    if (worker != nullptr) worker->Wait();  // the right job must not outlive this frame's buffers
+    throw;
+  }
+  if (worker != nullptr) {
+    worker->Wait();
+  } else {
+    extract_right();
+  }
+  stats->ms_detect += ms_detect_right;
+  stats->ms_describe += ms_describe_right;
+}
+
+// The right image keeps more keypoints than the left (right_max_per_cell), so with the left on this thread and the
+// right on the worker, the worker's half was the frame's critical path (KITTI 06: 2,610 right against 1,620 left
+// keypoints). Here the worker detects the right keypoints and describes the first `split` of them, where `split`
+// gives both threads the same number of descriptions (the left count of the previous pair stands in for this
+// one's, which is not known yet when the worker chooses), and this thread describes the rest after the left
+// image. Equal to one description call per image (DescribesKeypointsIndependently).
+void StereoFrontend::ExtractShared(const cv::Mat& left, const cv::Mat& right, StereoFeatures* features,
+                                   FrontendStats* stats) {
+  ExtractorOptions right_options = options_.extractor;
+  right_options.bucketing.max_per_cell = options_.right_max_per_cell;
+  std::promise<std::vector<cv::KeyPoint>> right_tail;  // the keypoints left to this thread, once detected
+  std::future<std::vector<cv::KeyPoint>> tail_ready = right_tail.get_future();
+  double ms_detect_right = 0.0, ms_describe_right = 0.0;
+  const int left_estimate = last_left_keypoints_;
+  worker_->Start([&] {
+    std::vector<cv::KeyPoint> head;
+    try {
+      const auto start = std::chrono::steady_clock::now();
+      head = DetectFeatures(right, right_options, *detector_);
+      ms_detect_right = MsSince(start);
+      const int n = static_cast<int>(head.size());
+      const int split = std::clamp((left_estimate + n + 1) / 2, 0, n);
+      right_tail.set_value(std::vector<cv::KeyPoint>(head.begin() + split, head.end()));
+      head.resize(split);
+    } catch (...) {
+      right_tail.set_exception(std::current_exception());
+      return;  // this thread reports it through the future
+    }
+    const auto start = std::chrono::steady_clock::now();
+    features->right = DescribeFeatures(right, std::move(head), *descriptor_);
+    ms_describe_right = MsSince(start);
+  });
+  FeatureSet tail;
+  try {
+    features->left =
+        ExtractFeatures(left, options_.extractor, *detector_, *descriptor_, &stats->ms_detect, &stats->ms_describe);
+    std::vector<cv::KeyPoint> tail_keypoints = tail_ready.get();
+    const auto start = std::chrono::steady_clock::now();
+    tail = DescribeFeatures(right, std::move(tail_keypoints), *descriptor_);
+    stats->ms_describe += MsSince(start);
+  } catch (...) {
+    worker_->Wait();  // the right job must not outlive this frame's buffers
+    throw;
+  }
+  worker_->Wait();
+  Append(tail, &features->right);
+  last_left_keypoints_ = static_cast<int>(features->left.keypoints.size());
+  stats->ms_detect += ms_detect_right;
+  stats->ms_describe += ms_describe_right;
+}
+
 FrontendOutput StereoFrontend::Process(const cv::Mat& left, const cv::Mat& right,
                                        const std::optional<Eigen::Isometry3d>& predicted_cur_from_prev) {
   CheckImage(left, "left");
@@ -69,32 +153,11 @@ FrontendOutput StereoFrontend::Process(const cv::Mat& left, const cv::Mat& right
   auto cur = std::make_unique<Frame>();
   cur->image_size = left.size();
 
-  double ms_detect_right = 0.0, ms_describe_right = 0.0;
-  ExtractorOptions right_options = options_.extractor;
-  right_options.bucketing.max_per_cell = options_.right_max_per_cell;
-  auto extract_right = [&] {
-    cur->features.right =
-        ExtractFeatures(right, right_options, *detector_, *descriptor_, &ms_detect_right, &ms_describe_right);
-  };
-  BackgroundWorker* worker = worker_.get();
-  if (worker != nullptr) worker->Start(extract_right);
-  try {
-    cur->features.left =
-        ExtractFeatures(left, options_.extractor, *detector_, *descriptor_, &stats.ms_detect, &stats.ms_describe);
-  } catch (...) {
-    if (worker != nullptr) worker->Wait();  // the right job must not outlive this frame's buffers
-    throw;
-  }
-  if (worker != nullptr) {
-    worker->Wait();
-  } else {
-    extract_right();
-  }
-  stats.ms_detect += ms_detect_right;
-  stats.ms_describe += ms_describe_right;
+  Extract(left, right, &cur->features, &stats);
   stats.ms_extract_wall = MsSince(start);
   stats.keypoints_left = static_cast<int>(cur->features.left.keypoints.size());
   stats.keypoints_right = static_cast<int>(cur->features.right.keypoints.size());
+  BackgroundWorker* worker = worker_.get();
 
   DescriptorDistance distance;
   distance.bytes = cur->features.left.descriptors.cols;
