@@ -44,10 +44,17 @@ void CheckPngContainer(const std::string& path, const std::vector<uchar>& bytes)
   }
 }
 
+// One read() of the whole file: copying it through istreambuf_iterator went byte by byte, 5 % of a KITTI run's
+// time (perf) for a 0.4 MB image.
 std::vector<uchar> ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) ThrowInputError(path, 0, "cannot open image");
-  return std::vector<uchar>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  const std::streamoff size = in.tellg();
+  if (size < 0) ThrowInputError(path, 0, "cannot read image");
+  std::vector<uchar> bytes(static_cast<size_t>(size));
+  in.seekg(0);
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), size)) ThrowInputError(path, 0, "cannot read image");
+  return bytes;
 }
 
 // Reads one image as 8-bit grayscale. Colour goes through cv::cvtColor (gray = 0.299 R + 0.587 G + 0.114 B, rounded)
