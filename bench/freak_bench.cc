@@ -61,6 +61,12 @@ void BM_FreakIntegralImage(benchmark::State& state) {
 }
 
 void BM_FreakDescribe(benchmark::State& state) { Describe(state, cforb::Freak::create()); }
+// The kernels before AVX-512 (FreakOptions::allow_avx512 = false; the same as the default on a CPU without it).
+void BM_FreakDescribeAvx2(benchmark::State& state) {
+  cforb::FreakOptions options;
+  options.allow_avx512 = false;
+  Describe(state, cforb::Freak::create(options));
+}
 // The sub-pixel boxes (FreakOptions::integer_boxes = false), the default before the third speed round.
 void BM_FreakDescribeSubPixel(benchmark::State& state) {
   cforb::FreakOptions options;
@@ -72,6 +78,7 @@ void BM_BriskDescribe(benchmark::State& state) { Describe(state, cv::BRISK::crea
 
 BENCHMARK(BM_FreakIntegralImage)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FreakDescribe)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FreakDescribeAvx2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FreakDescribeSubPixel)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OrbDescribe)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BriskDescribe)->Unit(benchmark::kMillisecond);

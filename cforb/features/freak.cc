@@ -358,23 +358,61 @@ bool CpuHasAvx2() { return __builtin_cpu_supports("avx2"); }
 bool CpuHasAvx2() { return false; }
 #endif
 
-// The pair table as two index arrays (the AVX2 comparison gathers by them).
+// The pair table as two index arrays (the AVX2 comparison gathers by them, the AVX-512 one permutes by them), and
+// per group of 16 pairs the lanes whose a- or b-field lies in the third 16-float register of the means (fields
+// 32..47), which the AVX-512 comparison fetches by a second permute.
 struct PairIndices {
+  static constexpr int kGroups = 512 / 16;
   int32_t a[512];
   int32_t b[512];
+  uint16_t high_a[kGroups];
+  uint16_t high_b[kGroups];
 };
 
 const PairIndices& PairIndexArrays() {
   static const PairIndices indices = [] {
-    PairIndices p;
+    PairIndices p = {};
     for (int k = 0; k < 512; ++k) {
       p.a[k] = FreakPairs()[k].a;
       p.b[k] = FreakPairs()[k].b;
+      p.high_a[k / 16] |= static_cast<uint16_t>((p.a[k] >= 32 ? 1u : 0u) << (k % 16));
+      p.high_b[k / 16] |= static_cast<uint16_t>((p.b[k] >= 32 ? 1u : 0u) << (k % 16));
     }
     return p;
   }();
   return indices;
 }
+
+#if CFORB_FREAK_AVX2
+// The means of 16 fields `index` (each < kLaneFields = 48) from the means held in three registers: a two-table
+// permute reaches fields 0..31 (it reads index & 31), and the lanes in `high` (index >= 32) are replaced by a
+// one-table permute of fields 32..47 (it reads index & 15) -- the mask blend folded into the permute. No memory
+// access besides the index load, where the AVX2 path gathers: 128 gathers per keypoint, its largest cost.
+__attribute__((target("avx512f"))) inline __m512 LaneLookUp(__m512 m0, __m512 m1, __m512 m2, const int32_t* index,
+                                                            __mmask16 high) {
+  const __m512i idx = _mm512_loadu_si512(index);
+  return _mm512_mask_permutexvar_ps(_mm512_permutex2var_ps(m0, idx, m1), high, idx, m2);
+}
+
+// The 512 comparisons, 16 per compare: the predicate of CompareAvx2 (_CMP_GT_OQ: false for equal means and NaN),
+// so the bits are the same. The 16-bit mask of pairs 16g..16g+15 is stored little-endian at byte 2g, which puts
+// pair k at bit k % 8 of byte k / 8 as in ComparePortable.
+__attribute__((target("avx512f"))) void CompareAvx512(const float* means, const PairIndices& pairs, uint8_t* row) {
+  static_assert(FreakPattern::kLaneFields == 48, "the means fill exactly three 16-float registers");
+  const __m512 m0 = _mm512_loadu_ps(means), m1 = _mm512_loadu_ps(means + 16), m2 = _mm512_loadu_ps(means + 32);
+  for (int g = 0; g < PairIndices::kGroups; ++g) {
+    const __m512 ma = LaneLookUp(m0, m1, m2, pairs.a + 16 * g, pairs.high_a[g]);
+    const __m512 mb = LaneLookUp(m0, m1, m2, pairs.b + 16 * g, pairs.high_b[g]);
+    const uint16_t bits = _mm512_cmp_ps_mask(ma, mb, _CMP_GT_OQ);
+    std::memcpy(row + 2 * g, &bits, sizeof(bits));
+  }
+}
+
+// Everything the AVX-512 kernels use is AVX-512 F; the OS must save the zmm state, which the builtin checks too.
+bool CpuHasAvx512() { return __builtin_cpu_supports("avx512f"); }
+#else
+bool CpuHasAvx512() { return false; }
+#endif
 
 // A byte at a time and without branches: the outcomes are close to coin flips, so branches mispredict.
 void ComparePortable(const float* means, uint8_t* row) {
@@ -385,6 +423,21 @@ void ComparePortable(const float* means, uint8_t* row) {
     for (int k = 0; k < 8; ++k) bits |= static_cast<unsigned>(means[p[k].a] > means[p[k].b]) << k;
     row[byte] = static_cast<uint8_t>(bits);
   }
+}
+
+// The comparisons by the fastest kernel the pattern's options and CPU allow.
+inline void CompareRow(const FreakPattern& pattern, const PairIndices& indices, const float* means, uint8_t* row) {
+#if CFORB_FREAK_AVX2
+  if (pattern.UsesAvx512()) {
+    CompareAvx512(means, indices, row);
+    return;
+  }
+  if (pattern.UsesAvx2()) {
+    CompareAvx2(means, indices.a, indices.b, row);
+    return;
+  }
+#endif
+  ComparePortable(means, row);
 }
 
 // Keypoint indices by pixel row, top to bottom: a counting sort (the order within a row does not matter, each
@@ -450,6 +503,7 @@ FreakPattern::FreakPattern(const FreakOptions& options) : options_(options) {
     }
   }
   use_avx2_ = options_.allow_avx2 && CpuHasAvx2();
+  use_avx512_ = use_avx2_ && options_.allow_avx512 && CpuHasAvx512();
   box_tables_ = std::make_shared<BoxTableCache>(num_scales_);
 }
 
@@ -653,6 +707,10 @@ cv::Ptr<Freak> Freak::create(const FreakOptions& options) { return cv::makePtr<F
 
 Freak::Freak(const FreakOptions& options) : options_(options), pattern_(options) {}
 
+void Freak::Compare(const float* lane_means, uint8_t* row) const {
+  CompareRow(pattern_, PairIndexArrays(), lane_means, row);
+}
+
 void Freak::detectAndCompute(cv::InputArray image, cv::InputArray /*mask*/, std::vector<cv::KeyPoint>& keypoints,
                              cv::OutputArray descriptors, bool useProvidedKeypoints) {
   if (!useProvidedKeypoints) {
@@ -672,7 +730,7 @@ void Freak::detectAndCompute(cv::InputArray image, cv::InputArray /*mask*/, std:
   // response, i.e. scattered); rows are written back in the caller's order.
   const std::vector<int> by_row = RowOrder(keypoints, gray.rows);
   std::vector<uint8_t> fits(keypoints.size(), 0);
-  float means[FreakPattern::kLaneFields];
+  alignas(64) float means[FreakPattern::kLaneFields];
   const PairIndices& indices = PairIndexArrays();
   // Keypoints of one detector level share one size, so the scale index (a log2 and a rounding) is computed once
   // per run of equal sizes.
@@ -685,14 +743,7 @@ void Freak::detectAndCompute(cv::InputArray image, cv::InputArray /*mask*/, std:
     }
     fits[i] = pattern_.LaneMeans(integral, scale, &keypoints[i], means);
     if (!fits[i]) continue;
-    uint8_t* row = out.ptr<uint8_t>(i);
-#if CFORB_FREAK_AVX2
-    if (pattern_.UsesAvx2()) {
-      CompareAvx2(means, indices.a, indices.b, row);
-      continue;
-    }
-#endif
-    ComparePortable(means, row);
+    CompareRow(pattern_, indices, means, out.ptr<uint8_t>(i));
   }
   // Compact keypoints and rows together, in place (row `kept` <= i never overwrites an unread row).
   int kept = 0;

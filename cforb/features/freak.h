@@ -28,6 +28,9 @@ struct FreakOptions {
   // Use the AVX2 kernels (box means four sub-pixel or eight integer boxes at a time, gathered comparisons) when the
   // CPU has AVX2. They give bit-identical descriptors; false forces the portable path (the tests compare the two).
   bool allow_avx2 = true;
+  // With the AVX2 kernels allowed, compare by the AVX-512 kernel (register permutes instead of gathers) when the
+  // CPU has AVX-512 F. Bit-identical as well; false forces the AVX2 path.
+  bool allow_avx512 = true;
   // Boxes with integer corners from tables precomputed per pattern scale and per one of
   // FreakPattern::kOrientationBins pattern orientations, on the keypoint rounded to the pixel grid, as in the
   // authors' reference code (and OpenCV's xfeatures2d FREAK): a field's box sum is four integral loads and its
@@ -55,7 +58,7 @@ class FreakPattern {
   // The five outer rings (fields 0-29), the only ones the orientation pairs use.
   static constexpr int kOrientationFields = 30;
   // kNumFields rounded up to whole groups of eight lanes (the integer AVX2 kernel's width; the sub-pixel one takes
-  // four at a time).
+  // four at a time), and exactly the three 16-float registers the AVX-512 comparison holds the means in.
   static constexpr int kLaneFields = 48;
   // Pattern orientations of the integer-box tables (FreakOptions::integer_boxes): 256 as in the reference code,
   // 1.4 degrees apart: rounding the angle to a bin moves the outer ring's centres (14.7 px out at the reference
@@ -82,6 +85,7 @@ class FreakPattern {
   // Index of the precomputed pattern scale nearest to the keypoint's size.
   int ScaleIndex(const cv::KeyPoint& keypoint) const;
   bool UsesAvx2() const { return use_avx2_; }
+  bool UsesAvx512() const { return use_avx512_; }
 
   // Pattern radius in pixels (the fit margin) for this keypoint.
   float RadiusFor(const cv::KeyPoint& keypoint) const;
@@ -120,6 +124,7 @@ class FreakPattern {
   struct BoxTableCache;
   std::shared_ptr<BoxTableCache> box_tables_;  // shared by copies of the pattern; built lazily per scale
   bool use_avx2_ = false;
+  bool use_avx512_ = false;  // implies use_avx2_
 };
 
 class Freak : public cv::Feature2D {
@@ -144,6 +149,10 @@ class Freak : public cv::Feature2D {
                         cv::OutputArray descriptors, bool useProvidedKeypoints = false) override;
 
   const FreakOptions& options() const { return options_; }
+  // The 512 comparisons of FreakPairs() on FreakPattern::kLaneFields means (as LaneMeans writes them) into a
+  // kDescriptorBytes row, by the kernel this Freak's options and CPU select: bit k % 8 of byte k / 8 is set when
+  // means[a] > means[b] of pair k (false for equal means and for NaN).
+  void Compare(const float* lane_means, uint8_t* row) const;
 
  private:
   FreakOptions options_;

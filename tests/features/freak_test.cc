@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
@@ -568,7 +569,37 @@ struct IntegerReferenceFreak {
   }
 };
 
-// Every optimised path (AVX2 when the CPU has it, the portable one always) against its reference, on a real frame.
+// The kernel choices FreakOptions allows; each falls back to the next when the CPU lacks it.
+struct SimdPath {
+  const char* name;
+  bool allow_avx2;
+  bool allow_avx512;
+};
+const SimdPath kPaths[] = {{"AVX-512", true, true}, {"AVX2", true, false}, {"portable", false, false}};
+
+FreakOptions OptionsFor(const SimdPath& path, bool integer_boxes = true) {
+  FreakOptions options;
+  options.allow_avx2 = path.allow_avx2;
+  options.allow_avx512 = path.allow_avx512;
+  options.integer_boxes = integer_boxes;
+  return options;
+}
+
+// Asked of the CPU directly, not of FreakPattern, so that a dispatch that never picks AVX-512 fails the tests
+// below instead of skipping them.
+bool CpuHasAvx512() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  return __builtin_cpu_supports("avx512f");
+#else
+  return false;
+#endif
+}
+
+#define CFORB_SKIP_WITHOUT_AVX512() \
+  if (!CpuHasAvx512()) GTEST_SKIP() << "the CPU has no AVX-512 F: the AVX-512 kernels are never chosen"
+
+// Every optimised path (AVX-512 and AVX2 when the CPU has them, the portable one always) against its reference,
+// on a real frame.
 template <typename Reference>
 void ExpectBitIdenticalToReference(bool integer_boxes) {
   CFORB_DATA_ROOT_OR_SKIP(root);
@@ -576,10 +607,8 @@ void ExpectBitIdenticalToReference(bool integer_boxes) {
   std::vector<cv::KeyPoint> detected = DetectOrb(image, 1500);
   for (cv::KeyPoint& kp : detected) kp.size = Freak::kReferenceKeypointSize;
   const Reference reference(image);
-  for (bool allow_avx2 : {true, false}) {
-    FreakOptions options;
-    options.allow_avx2 = allow_avx2;
-    options.integer_boxes = integer_boxes;
+  for (const SimdPath& path : kPaths) {
+    const FreakOptions options = OptionsFor(path, integer_boxes);
     std::vector<cv::KeyPoint> keypoints = detected;
     cv::Mat descriptors;
     Freak::create(options)->compute(image, keypoints, descriptors);
@@ -592,7 +621,7 @@ void ExpectBitIdenticalToReference(bool integer_boxes) {
                         std::memcmp(expected.data(), descriptors.ptr<uint8_t>(static_cast<int>(k)), 64) == 0;
       differing += same ? 0 : 1;
     }
-    EXPECT_EQ(differing, 0) << "of " << keypoints.size() << (allow_avx2 ? " (AVX2 allowed)" : " (portable)");
+    EXPECT_EQ(differing, 0) << "of " << keypoints.size() << " (" << path.name << " allowed)";
   }
 }
 
@@ -604,8 +633,8 @@ TEST(FreakRealData, IntegerBoxDescriptorsBitIdenticalToTheReference) {
   ExpectBitIdenticalToReference<IntegerReferenceFreak>(/*integer_boxes=*/true);
 }
 
-// The AVX2 and portable paths at every pattern scale (keypoint sizes 16-124, sub-pixel positions) on a real frame.
-TEST(FreakRealData, Avx2AndPortablePathsAgreeAtEveryScale) {
+// The three paths at every pattern scale (keypoint sizes 16-124, sub-pixel positions) on a real frame.
+TEST(FreakRealData, SimdAndPortablePathsAgreeAtEveryScale) {
   CFORB_DATA_ROOT_OR_SKIP(root);
   const cv::Mat image = Frame06(root, 7);
   std::vector<cv::KeyPoint> keypoints;
@@ -614,18 +643,115 @@ TEST(FreakRealData, Avx2AndPortablePathsAgreeAtEveryScale) {
     keypoints.emplace_back(cv::Point2f(70.0f + 0.37f * static_cast<float>(k % 2900), 70.0f + 0.113f * k), size);
   }
   for (bool integer_boxes : {false, true}) {
-    cv::Mat descriptors[2];
-    std::vector<cv::KeyPoint> kept[2] = {keypoints, keypoints};
-    for (int path = 0; path < 2; ++path) {
-      FreakOptions options;
-      options.allow_avx2 = path == 0;
-      options.integer_boxes = integer_boxes;
-      Freak::create(options)->compute(image, kept[path], descriptors[path]);
+    constexpr int kNumPaths = sizeof(kPaths) / sizeof(kPaths[0]);
+    cv::Mat descriptors[kNumPaths];
+    std::vector<cv::KeyPoint> kept[kNumPaths];
+    for (int path = 0; path < kNumPaths; ++path) {
+      kept[path] = keypoints;
+      Freak::create(OptionsFor(kPaths[path], integer_boxes))->compute(image, kept[path], descriptors[path]);
     }
     ASSERT_GT(kept[0].size(), 1000u);
-    ASSERT_EQ(kept[0].size(), kept[1].size());
-    for (size_t k = 0; k < kept[0].size(); ++k) EXPECT_EQ(kept[0][k].angle, kept[1][k].angle) << k;
-    EXPECT_EQ(cv::norm(descriptors[0], descriptors[1], cv::NORM_HAMMING), 0.0) << integer_boxes;
+    for (int path = 1; path < kNumPaths; ++path) {
+      ASSERT_EQ(kept[0].size(), kept[path].size());
+      for (size_t k = 0; k < kept[0].size(); ++k) EXPECT_EQ(kept[0][k].angle, kept[path][k].angle) << k;
+      EXPECT_EQ(cv::norm(descriptors[0], descriptors[path], cv::NORM_HAMMING), 0.0)
+          << kPaths[path].name << " against " << kPaths[0].name << ", integer boxes " << integer_boxes;
+    }
+  }
+}
+
+TEST(Freak, PathSelectionFollowsOptionsAndCpu) {
+  const bool avx512 = CpuHasAvx512();
+  EXPECT_EQ(FreakPattern(OptionsFor(kPaths[0])).UsesAvx512(), avx512);
+  if (avx512) EXPECT_TRUE(FreakPattern(OptionsFor(kPaths[0])).UsesAvx2());  // AVX-512 F implies AVX2 in practice
+  EXPECT_FALSE(FreakPattern(OptionsFor(kPaths[1])).UsesAvx512());
+  // allow_avx2 = false is the portable path whatever allow_avx512 says.
+  FreakOptions portable = OptionsFor(kPaths[2]);
+  portable.allow_avx512 = true;
+  EXPECT_FALSE(FreakPattern(portable).UsesAvx512());
+  EXPECT_FALSE(FreakPattern(portable).UsesAvx2());
+}
+
+// Freak::Compare by every path against Bits() (the comparisons one by one, C++'s `>`: false for equal values and
+// NaN), on `count` sets of lane means drawn by `draw`. The lanes past the 43 fields are NaN, never read.
+void ExpectComparisonsMatchBits(const std::function<float(cv::RNG&)>& draw, int count, bool avx512_only) {
+  std::vector<cv::Ptr<Freak>> freaks;
+  for (const SimdPath& path : kPaths) {
+    if (!avx512_only || path.allow_avx512) freaks.push_back(Freak::create(OptionsFor(path)));
+  }
+  cv::RNG rng(12345);
+  alignas(64) float means[FreakPattern::kLaneFields];
+  std::fill(means, means + FreakPattern::kLaneFields, std::numeric_limits<float>::quiet_NaN());
+  for (int trial = 0; trial < count; ++trial) {
+    for (int i = 0; i < FreakPattern::kNumFields; ++i) means[i] = draw(rng);
+    const std::vector<uint8_t> expected = Bits(means);
+    for (size_t p = 0; p < freaks.size(); ++p) {
+      uint8_t row[Freak::kDescriptorBytes];
+      freaks[p]->Compare(means, row);
+      ASSERT_EQ(std::memcmp(row, expected.data(), sizeof(row)), 0) << kPaths[p].name << ", trial " << trial;
+    }
+  }
+}
+
+// The comparison kernels alone, on means the images rarely give: many ties, signed zeros, infinities, NaN, tiny
+// and huge values. Equal means give bit 0 on every path, and so does NaN on either side.
+void ExpectComparisonEdgeCases(bool avx512_only) {
+  ExpectComparisonsMatchBits([](cv::RNG&) { return 7.0f; }, 1, avx512_only);
+  ExpectComparisonsMatchBits([](cv::RNG& rng) { return static_cast<float>(rng.uniform(0, 3)); }, 200, avx512_only);
+  const float specials[] = {0.0f, -0.0f, 1.0f, -1.0f, std::numeric_limits<float>::infinity(),
+                            -std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN(),
+                            std::numeric_limits<float>::denorm_min(), std::numeric_limits<float>::max(), 255.0f};
+  ExpectComparisonsMatchBits([&](cv::RNG& rng) { return specials[rng.uniform(0, 10)]; }, 500, avx512_only);
+  ExpectComparisonsMatchBits([](cv::RNG& rng) { return rng.uniform(0.0f, 255.0f); }, 500, avx512_only);
+  // One field at a time above all others: each pair's bit in isolation, which pins the bit order.
+  for (int field = 0; field < FreakPattern::kNumFields; ++field) {
+    ExpectComparisonsMatchBits([field, i = 0](cv::RNG&) mutable { return i++ == field ? 2.0f : 1.0f; }, 1,
+                               avx512_only);
+  }
+}
+
+TEST(Freak, ComparisonKernelsOnEdgeCases) { ExpectComparisonEdgeCases(/*avx512_only=*/false); }
+
+TEST(Freak, Avx512ComparisonsOnEdgeCases) {
+  CFORB_SKIP_WITHOUT_AVX512();
+  ExpectComparisonEdgeCases(/*avx512_only=*/true);
+}
+
+// The AVX-512 path on the keypoints the pipeline describes: ORB's own sizes and levels on a KITTI frame, both box
+// forms. Whole descriptors against the AVX2 and portable paths, and the comparison kernel alone on each keypoint's
+// real means against the comparisons one by one.
+TEST(FreakRealData, Avx512BitIdenticalOnKittiKeypoints) {
+  CFORB_SKIP_WITHOUT_AVX512();
+  CFORB_DATA_ROOT_OR_SKIP(root);
+  const cv::Mat image = Frame06(root, 11);
+  const std::vector<cv::KeyPoint> detected = DetectOrb(image, 2000);
+  for (bool integer_boxes : {true, false}) {
+    SCOPED_TRACE(integer_boxes ? "integer boxes" : "sub-pixel boxes");
+    const cv::Ptr<Freak> avx512 = Freak::create(OptionsFor(kPaths[0], integer_boxes));
+    std::vector<cv::KeyPoint> kept = detected;
+    cv::Mat descriptors;
+    avx512->compute(image, kept, descriptors);
+    ASSERT_GT(kept.size(), 1500u);
+    for (const SimdPath& other : {kPaths[1], kPaths[2]}) {
+      std::vector<cv::KeyPoint> kept_other = detected;
+      cv::Mat descriptors_other;
+      Freak::create(OptionsFor(other, integer_boxes))->compute(image, kept_other, descriptors_other);
+      ASSERT_EQ(kept_other.size(), kept.size()) << other.name;
+      EXPECT_EQ(cv::norm(descriptors, descriptors_other, cv::NORM_HAMMING), 0.0) << other.name;
+    }
+    const FreakPattern pattern(OptionsFor(kPaths[0], integer_boxes));
+    const cv::Mat integral = FreakPattern::Integral(image);
+    int differing = 0, described = 0;
+    for (cv::KeyPoint keypoint : detected) {
+      alignas(64) float means[FreakPattern::kLaneFields];
+      if (!pattern.LaneMeans(integral, &keypoint, means)) continue;
+      uint8_t row[Freak::kDescriptorBytes];
+      avx512->Compare(means, row);
+      differing += std::memcmp(row, Bits(means).data(), sizeof(row)) != 0;
+      ++described;
+    }
+    EXPECT_EQ(described, static_cast<int>(kept.size()));
+    EXPECT_EQ(differing, 0) << "of " << described;
   }
 }
 
