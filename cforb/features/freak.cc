@@ -730,7 +730,9 @@ void Freak::detectAndCompute(cv::InputArray image, cv::InputArray /*mask*/, std:
   // response, i.e. scattered); rows are written back in the caller's order.
   const std::vector<int> by_row = RowOrder(keypoints, gray.rows);
   std::vector<uint8_t> fits(keypoints.size(), 0);
-  alignas(64) float means[FreakPattern::kLaneFields];
+  // Zeroed once: the sub-pixel kernels leave the last pad lanes unwritten, and CompareAvx512 loads all 48 (it never
+  // selects a pad lane, but loads nothing indeterminate either).
+  alignas(64) float means[FreakPattern::kLaneFields] = {};
   const PairIndices& indices = PairIndexArrays();
   // Keypoints of one detector level share one size, so the scale index (a log2 and a rounding) is computed once
   // per run of equal sizes.

@@ -743,7 +743,7 @@ TEST(FreakRealData, Avx512BitIdenticalOnKittiKeypoints) {
     const cv::Mat integral = FreakPattern::Integral(image);
     int differing = 0, described = 0;
     for (cv::KeyPoint keypoint : detected) {
-      alignas(64) float means[FreakPattern::kLaneFields];
+      alignas(64) float means[FreakPattern::kLaneFields] = {};
       if (!pattern.LaneMeans(integral, &keypoint, means)) continue;
       uint8_t row[Freak::kDescriptorBytes];
       avx512->Compare(means, row);
