@@ -1,17 +1,17 @@
-# The cost curves of docs/results.md ("Cost curves, re-measured"), numbers as measured there (quiet machine).
+# The cost curves of docs/results.md ("Cost curves after the fourth round"), numbers as measured there (quiet machine).
 #   gnuplot docs/figures/cost_curves.gp   (from the repository root; writes docs/figures/cost_curves.png)
 $keypoints << EOD
 # keypoints/image  frame_cpu_ms  describe_ms  circular_ms  stereo_ms  detect_ms
-500    3.72  0.875  1.270  0.331  1.300
-1000   7.43  1.464  3.943  0.811  1.248
-2000  13.9   2.427  8.402  1.827  1.246
-4000  32.1   4.491 22.265  4.171  1.191
+500    3.13  0.725  0.948  0.281  1.195
+1000   6.62  1.195  3.377  0.739  1.341
+2000  13.6   2.304  8.257  1.687  1.501
+4000  30.7   4.240 22.249  3.748  1.452
 EOD
 $size << EOD
 # scale  frame_cpu_ms
-1.0  11.7
-1.5  14.7
-2.0  16.4
+1.0   9.99
+1.5  15.7
+2.0  15.4
 EOD
 $window << EOD
 # K  Minstructions_per_Refine  residuals
