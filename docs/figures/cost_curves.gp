@@ -9,9 +9,9 @@ $keypoints << EOD
 EOD
 $size << EOD
 # scale  frame_cpu_ms
-1.0   9.99
-1.5  15.7
-2.0  15.4
+1.0   9.60
+1.5  13.3
+2.0  14.1
 EOD
 $window << EOD
 # K  Minstructions_per_Refine  residuals
