@@ -42,7 +42,8 @@ TEST(DescriptorDistanceTest, WithBoundIsTheDistanceWithinTheBoundAndNoMatchBeyon
         const uint8_t* a = pairs[i].data();
         const uint8_t* b = pairs[i + 1].data();
         const int d = distance(a, b);
-        for (int bound : {0, 1, d - 1, d, d + 1, 40, 100, 160, 512}) {
+        const int near = d == kNoMatch ? 64 : d;  // bounds around the distance, or mid-range when rejected
+        for (int bound : {0, 1, near - 1, near, near + 1, 40, 100, 160, 512}) {
           const int bounded = distance.WithBound<SwarPopCount>(a, b, bound);
           const int expected = d != kNoMatch && d <= bound ? d : kNoMatch;
           ASSERT_EQ(bounded, expected) << "bytes " << bytes << " coarse " << coarse << " bound " << bound;
