@@ -18,10 +18,6 @@ struct Window {
   double half = 0.0;
 };
 
-bool InSquare(const cv::Point2f& p, const Window& window) {  // FeatureGrid::InWindow's test
-  return std::abs(p.x - window.center.x) <= window.half && std::abs(p.y - window.center.y) <= window.half;
-}
-
 // Best descriptor match of `query` among the grid entries inside `window` (ties go to the lower id) if its
 // distance is at most max_distance and it is below `ratio` times the second best; -1 otherwise. Candidates
 // farther than the second best so far, or too far to fail the ratio test of an acceptable best, cannot change
@@ -59,7 +55,7 @@ template <typename Pop>
 CFORB_ALWAYS_INLINE bool BestInWindowIs(const FeatureGrid& grid, const Window& window, const uint8_t* query,
                                         const DescriptorDistance& distance, double ratio, int max_distance, int target,
                                         const cv::Point2f& target_point, const uint8_t* target_descriptor) {
-  if (!InSquare(target_point, window)) return false;
+  if (!FeatureGrid::InWindow(target_point, window.center, window.half)) return false;
   const int d_target = distance.WithBound<Pop>(query, target_descriptor, max_distance);
   if (d_target == kNoMatch) return false;
   const int spoiling = RatioBound(d_target, ratio);
@@ -191,7 +187,7 @@ std::vector<CircularMatch> MatchCircular(const StereoFeatures& prev, const Stere
     prev_ids.push_back(i);
     prev_descriptors.push_back(prev.left.descriptors.ptr<uint8_t>(prev.matches[i].left));
   }
-  const FeatureGrid prev_grid(prev_points, prev_ids, image_size, prev_descriptors, distance.bytes);
+  const FeatureGrid prev_grid(prev_points, prev_ids, prev_descriptors, distance.bytes, image_size);
   // All current-right features are candidates: landing on r_c among all of them is the strict loop test.
   std::vector<cv::Point2f> right_points;
   std::vector<int> right_ids;
@@ -201,7 +197,7 @@ std::vector<CircularMatch> MatchCircular(const StereoFeatures& prev, const Stere
     right_ids.push_back(i);
     right_descriptors.push_back(cur.right.descriptors.ptr<uint8_t>(i));
   }
-  const FeatureGrid right_grid(right_points, right_ids, image_size, right_descriptors, distance.bytes);
+  const FeatureGrid right_grid(right_points, right_ids, right_descriptors, distance.bytes, image_size);
 
   LoopSearch search{prev, cur, rig, prev_grid, right_grid, distance, options, {}, {}, false, 0};
   search.predict = options.use_motion_prediction && cur_from_prev.has_value();

@@ -8,13 +8,13 @@
 namespace cforb {
 
 FeatureGrid::FeatureGrid(const std::vector<cv::Point2f>& points, const std::vector<int>& ids,
-                         const cv::Size& image_size, const std::vector<const uint8_t*>& descriptors, int bytes,
+                         const std::vector<const uint8_t*>& descriptors, int bytes, const cv::Size& image_size,
                          int cell_size)
-    : cell_size_(cell_size), bytes_(descriptors.empty() ? 0 : bytes) {
+    : cell_size_(cell_size), bytes_(bytes) {
   if (cell_size < 1 || points.size() != ids.size() || image_size.width < 1 || image_size.height < 1) {
     throw std::invalid_argument("FeatureGrid: needs cell_size >= 1, a non-empty image and one id per point");
   }
-  if (!descriptors.empty() && (descriptors.size() != points.size() || bytes < 1)) {
+  if (descriptors.size() != points.size() || bytes < 1) {
     throw std::invalid_argument("FeatureGrid: needs one descriptor row per point and bytes >= 1");
   }
   cols_ = (image_size.width + cell_size - 1) / cell_size;
@@ -34,18 +34,9 @@ FeatureGrid::FeatureGrid(const std::vector<cv::Point2f>& points, const std::vect
     const int k = fill[cell_of[i]]++;
     points_[k] = points[i];
     ids_[k] = ids[i];
-    if (bytes_ > 0) std::memcpy(descriptors_.data() + static_cast<size_t>(k) * bytes_, descriptors[i], bytes_);
+    std::memcpy(descriptors_.data() + static_cast<size_t>(k) * bytes_, descriptors[i], bytes_);
   }
 }
-
-namespace {
-// Clamped in floating point first: a far-off (or NaN) window centre must not overflow the int cast.
-int ClampedCell(double coordinate, int cell_size, int count) {
-  const double c = std::floor(coordinate / cell_size);
-  if (!(c > 0.0)) return 0;
-  return c >= count - 1 ? count - 1 : static_cast<int>(c);
-}
-}  // namespace
 
 int FeatureGrid::CellX(double x) const { return ClampedCell(x, cell_size_, cols_); }
 int FeatureGrid::CellY(double y) const { return ClampedCell(y, cell_size_, rows_); }

@@ -11,13 +11,28 @@
 
 namespace cforb {
 
+// floor(coordinate / cell_size) clamped to [0, count - 1], in floating point first: a far-off (or NaN)
+// coordinate must not overflow the int cast.
+inline int ClampedCell(double coordinate, int cell_size, int count) {
+  const double c = std::floor(coordinate / cell_size);
+  if (!(c > 0.0)) return 0;
+  return c >= count - 1 ? count - 1 : static_cast<int>(c);
+}
+
 class FeatureGrid {
  public:
-  // Entry of points[i] reports ids[i]. Points outside the image are clamped into the border cells. With
-  // `descriptors` (one row pointer per point, `bytes` long), the rows are copied in the grid's own order, so a
-  // window's candidates are read from contiguous memory rather than from rows scattered over the feature set.
-  FeatureGrid(const std::vector<cv::Point2f>& points, const std::vector<int>& ids, const cv::Size& image_size,
-              const std::vector<const uint8_t*>& descriptors = {}, int bytes = 0, int cell_size = 32);
+  // Entry of points[i] reports ids[i] and descriptors[i] (a row of `bytes`). Points outside the image are clamped
+  // into the border cells. The descriptor rows are copied in the grid's own order, so a window's candidates are
+  // read from contiguous memory rather than from rows scattered over the feature set.
+  FeatureGrid(const std::vector<cv::Point2f>& points, const std::vector<int>& ids,
+              const std::vector<const uint8_t*>& descriptors, int bytes, const cv::Size& image_size,
+              int cell_size = 32);
+
+  // The window test: |x - cx| <= half and |y - cy| <= half. Both comparisons are evaluated (`&`, not `&&`), so
+  // it compiles without a branch.
+  static bool InWindow(const cv::Point2f& p, const cv::Point2f& center, double half) {
+    return static_cast<int>(std::abs(p.x - center.x) <= half) & static_cast<int>(std::abs(p.y - center.y) <= half);
+  }
 
   // Calls visit(k) for every entry k with |x - cx| <= half and |y - cy| <= half while visit returns true; false
   // when a visit stopped the walk. The entries of one row of cells are contiguous (row-major cells), and the
@@ -34,8 +49,7 @@ class FeatureGrid {
         int n = 0;
         for (const int chunk_end = std::min(end, k + kChunk); k < chunk_end; ++k) {
           hits[n] = k;
-          n += static_cast<int>(std::abs(points_[k].x - center.x) <= half) &
-               static_cast<int>(std::abs(points_[k].y - center.y) <= half);
+          n += static_cast<int>(InWindow(points_[k], center, half));
         }
         for (int i = 0; i < n; ++i) {
           if (!visit(hits[i])) return false;
@@ -55,7 +69,7 @@ class FeatureGrid {
   int cell_size_;
   int cols_;
   int rows_;
-  int bytes_ = 0;
+  int bytes_;
   std::vector<int> start_;  // CSR layout: entries of cell c are [start_[c], start_[c+1])
   std::vector<cv::Point2f> points_;
   std::vector<int> ids_;

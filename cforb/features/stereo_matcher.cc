@@ -1,8 +1,9 @@
 #include "cforb/features/stereo_matcher.h"
 
+#include "cforb/features/feature_grid.h"
+
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 #include <optional>
 #include <stdexcept>
 
@@ -217,12 +218,7 @@ class BandIndex {
 
  private:
   static int RowCount(float max_y) { return static_cast<int>(std::floor(std::clamp(max_y, 0.0f, 1e6f))) + 1; }
-  // Clamped in floating point first, as FeatureGrid's cells: a NaN or far-off coordinate must not overflow the cast.
-  int Row(double y) const {
-    const double row = std::floor(y);
-    if (!(row > 0.0)) return 0;
-    return row >= num_rows_ - 1 ? num_rows_ - 1 : static_cast<int>(row);
-  }
+  int Row(double y) const { return ClampedCell(y, 1, num_rows_); }
 
   int num_rows_ = 1;
   std::vector<int> row_start_;
